@@ -1,0 +1,1 @@
+"""Whole-graph runner, shared parameters, the paip command, the test harness and the experiments."""

@@ -1,0 +1,45 @@
+"""Run a PaiP node the way every executable of the project does.
+
+One entry point for all nodes, so that Ctrl-C and SIGTERM end every node without a traceback
+(rclpy turns SIGTERM into ExternalShutdownException) and a refused parameter ends it with one
+clear line and exit status 2 instead of a stack trace.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Callable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, Executor, SingleThreadedExecutor
+from rclpy.node import Node
+
+from paip_bringup.params import ParameterError
+
+EXIT_BAD_PARAMETER = 2
+
+
+def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None,
+             executor_factory: Callable[[], Executor] = SingleThreadedExecutor) -> int:
+    """Initialise rclpy, build the node, spin it until shutdown and clean up; return the exit code."""
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    node = None
+    try:
+        node = make_node()
+        executor = executor_factory()
+        executor.add_node(node)
+        executor.spin()
+    except ParameterError as error:
+        logger = node.get_logger() if node is not None else rclpy.logging.get_logger('paip')
+        logger.fatal(str(error))
+        return EXIT_BAD_PARAMETER
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            close = getattr(node, 'close', None)
+            if callable(close):
+                close()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,27 @@
+"""Build description of paip_bringup (ament_python)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'paip_bringup'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='PaiP developers',
+    maintainer_email='paip@example.org',
+    description='Whole-graph runner, shared parameters, the paip command, the test harness and the experiments.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Cartesian impedance control that tracks the plan compliantly under contact-force limits."""

@@ -1,0 +1,1 @@
+"""GridTopoNet workspace completion and the operational cost map."""

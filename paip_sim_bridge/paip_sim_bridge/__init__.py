@@ -1,0 +1,1 @@
+"""PyBullet cabinet world, e-skin emulation and scenario generator: the simulated arm and world PaiP reaches into."""
