@@ -14,8 +14,16 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>domain_coordinator</exec_depend>
+  <!-- The whole-graph runner starts the node packages by executable name through the ament
+       index; they exec_depend on paip_bringup (for params/node_main), so listing them here
+       would make a dependency cycle. -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>ruff</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -27,6 +27,7 @@ def rewrite(text: str) -> str:
 
 
 def main() -> int:
+    """Rewrite every exported target file under the prefix; report how many changed."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('prefix', type=pathlib.Path, help='the venv prefix holding share/')
     args = parser.parse_args()

@@ -1,1 +1,1 @@
-"""Whole-graph runner, shared parameters, the paip command, the test harness and the experiments."""
+"""Whole-graph runner, shared node helpers, the paip command, test harness, experiments."""

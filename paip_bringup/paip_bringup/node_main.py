@@ -7,10 +7,10 @@ clear line and exit status 2 instead of a stack trace.
 from __future__ import annotations
 
 import sys
-from typing import Callable, Sequence
+from collections.abc import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, Executor, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from paip_bringup.params import ParameterError
@@ -20,7 +20,7 @@ EXIT_BAD_PARAMETER = 2
 
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None,
              executor_factory: Callable[[], Executor] = SingleThreadedExecutor) -> int:
-    """Initialise rclpy, build the node, spin it until shutdown and clean up; return the exit code."""
+    """Initialise rclpy, build and spin the node until shutdown, clean up; return the exit code."""
     rclpy.init(args=list(args) if args is not None else sys.argv)
     node = None
     try:

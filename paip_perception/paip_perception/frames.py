@@ -1,0 +1,55 @@
+"""Plain data the perception core consumes: checked sensor frames, free of any ROS type.
+
+The node converts messages into these (through input_checks) and the benchmark builds them
+straight from the in-process simulator, so both run the very same algorithm.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ContactReading:
+    """One skin unit in contact: world contact point, unit normal (object -> skin), force."""
+
+    unit_id: int
+    point: np.ndarray
+    normal: np.ndarray
+    force_n: float
+
+
+@dataclass(frozen=True)
+class TactileFrame:
+    """All contacts at one sim instant."""
+
+    stamp_s: float
+    contacts: list[ContactReading] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class EeState:
+    """End-effector position and linear twist in world (the arm's J(q) q_dot at the EE)."""
+
+    stamp_s: float
+    position: np.ndarray
+    velocity: np.ndarray
+
+
+@dataclass(frozen=True)
+class ProximityScan:
+    """Valid proximity rays of one cast; hit[i] is False when ray i saw nothing in range."""
+
+    stamp_s: float
+    origins: np.ndarray
+    directions: np.ndarray
+    ranges: np.ndarray
+    hit: np.ndarray
+    max_range_m: float
+
+    @property
+    def hit_points(self) -> np.ndarray:
+        """World points where the rays that hit something ended, (M, 3)."""
+        sel = self.hit
+        return self.origins[sel] + self.directions[sel] * self.ranges[sel, None]

@@ -1,0 +1,138 @@
+"""Sanity checks on sensor input: drop what cannot be trusted and say why.
+
+Real e-skins and simulators both produce NaN readings, truncated arrays and stamps from before
+a restart. None of that may crash the estimator or poison theta, so every frame passes through
+these checks first; each returns the usable part and a Counter of drop reasons that the node
+turns into throttled warnings.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
+from paip_perception.workspace import Workspace
+
+
+@dataclass
+class StampGuard:
+    """Refuses stamps older than the newest accepted one; a large backward jump is a restart.
+
+    A simulator reset sends sim time back to zero. Treating that as "out of order" would drop
+    every later message, so a jump back by more than restart_jump_s is accepted and reported
+    as 'time_reset' (the node then clears the pool).
+    """
+
+    restart_jump_s: float = 1.0
+    last_s: float | None = None
+
+    def check(self, stamp_s: float) -> str:
+        """Return 'ok', 'time_reset', 'bad_stamp' or 'out_of_order' and advance when accepted."""
+        if not np.isfinite(stamp_s):
+            return 'bad_stamp'
+        if self.last_s is not None and stamp_s < self.last_s:
+            if self.last_s - stamp_s > self.restart_jump_s:
+                self.last_s = stamp_s
+                return 'time_reset'
+            return 'out_of_order'
+        self.last_s = stamp_s
+        return 'ok'
+
+
+def _finite(*arrays: np.ndarray) -> np.ndarray:
+    """Row mask: all values finite in every array (rows along axis 0)."""
+    mask = np.ones(len(arrays[0]), dtype=bool)
+    for a in arrays:
+        a = np.asarray(a, dtype=float)
+        mask &= np.isfinite(a.reshape(len(a), -1)).all(axis=1)
+    return mask
+
+
+def check_proximity(stamp_s: float, unit_ids: Sequence[int], origins: Sequence[float],
+                    directions: Sequence[float], ranges: Sequence[float], min_range_m: float,
+                    max_range_m: float, workspace: Workspace, reach_margin_m: float = 0.5,
+                    ) -> tuple[ProximityScan | None, Counter]:
+    """Validate a flat ProximityArray; return the scan of valid rays (or None) and drop reasons.
+
+    Rays whose origin lies farther than reach_margin_m from the workspace cannot describe it
+    and are dropped as out of workspace; their hits are not trusted either. Hits outside the
+    workspace (walls, back panel) stay in the scan (they still sweep free space inside) but
+    are not marked as hits.
+    """
+    reasons: Counter = Counter()
+    origins = np.asarray(origins, dtype=float)
+    directions = np.asarray(directions, dtype=float)
+    ranges = np.asarray(ranges, dtype=float)
+    n = len(ranges)
+    if (origins.size != 3 * n or directions.size != 3 * n or len(unit_ids) not in (0, n)):
+        reasons['mismatched_lengths'] += 1
+        return None, reasons
+    if not (np.isfinite(max_range_m) and max_range_m > 0 and np.isfinite(min_range_m)):
+        reasons['bad_range_limits'] += 1
+        return None, reasons
+    origins = origins.reshape(n, 3)
+    directions = directions.reshape(n, 3)
+    keep = _finite(origins, directions, ranges)
+    reasons['nan_or_inf'] += int(n - keep.sum())
+    norm = np.linalg.norm(directions, axis=1)
+    unit = np.abs(norm - 1.0) < 0.05
+    reasons['bad_direction'] += int((keep & ~unit).sum())
+    keep &= unit
+    in_range = (ranges >= min_range_m) & (ranges <= max_range_m * 1.001)
+    reasons['range_out_of_limits'] += int((keep & ~in_range).sum())
+    keep &= in_range
+    near = workspace.contains(origins[:, :2], margin_m=-reach_margin_m)
+    reasons['out_of_workspace'] += int((keep & ~near).sum())
+    keep &= near
+    origins, directions, ranges = origins[keep], directions[keep] / norm[keep, None], ranges[keep]
+    hit = ranges < max_range_m * 0.999
+    ends = origins + directions * ranges[:, None]
+    outside = hit & ~workspace.contains(ends[:, :2])
+    reasons['hit_out_of_workspace'] += int(outside.sum())
+    hit &= ~outside
+    reasons = Counter({k: v for k, v in reasons.items() if v})
+    return ProximityScan(stamp_s, origins, directions, ranges, hit, float(max_range_m)), reasons
+
+
+def check_tactile(stamp_s: float, elements: Sequence[tuple], workspace: Workspace,
+                  max_force_n: float = 1e4, margin_m: float = 0.05,
+                  ) -> tuple[TactileFrame, Counter]:
+    """Validate contacts given as (unit_id, in_contact, point3, normal3, force_n) tuples."""
+    reasons: Counter = Counter()
+    contacts: list[ContactReading] = []
+    for unit_id, in_contact, point, normal, force in elements:
+        if not in_contact:
+            continue
+        p = np.asarray(point, dtype=float)
+        nrm = np.asarray(normal, dtype=float)
+        if p.shape != (3,) or nrm.shape != (3,):
+            reasons['mismatched_lengths'] += 1
+        elif not (np.isfinite(p).all() and np.isfinite(nrm).all() and np.isfinite(force)):
+            reasons['nan_or_inf'] += 1
+        elif force < 0.0 or force > max_force_n:
+            reasons['force_out_of_range'] += 1
+        elif abs(np.linalg.norm(nrm) - 1.0) > 0.05:
+            reasons['bad_normal'] += 1
+        elif not workspace.contains(p[:2], margin_m=-margin_m):
+            reasons['out_of_workspace'] += 1
+        else:
+            contacts.append(ContactReading(int(unit_id), p, nrm / np.linalg.norm(nrm),
+                                           float(force)))
+    return TactileFrame(stamp_s, contacts), reasons
+
+
+def check_ee(stamp_s: float, position: Sequence[float], velocity: Sequence[float],
+             max_speed_m_s: float = 5.0) -> tuple[EeState | None, Counter]:
+    """Validate an end-effector pose and twist."""
+    p = np.asarray(position, dtype=float)
+    v = np.asarray(velocity, dtype=float)
+    if p.shape != (3,) or v.shape != (3,):
+        return None, Counter(mismatched_lengths=1)
+    if not (np.isfinite(p).all() and np.isfinite(v).all()):
+        return None, Counter(nan_or_inf=1)
+    if np.linalg.norm(v) > max_speed_m_s:
+        return None, Counter(speed_out_of_range=1)
+    return EeState(stamp_s, p, v), Counter()

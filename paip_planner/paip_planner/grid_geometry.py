@@ -1,0 +1,90 @@
+"""Exact geometry on the cost grid: which cells a polyline crosses, and what crossing them costs.
+
+Conventions (docs/architecture.md): continuous cell coordinates, x = column, y = row, cell (c, r)
+covers [c, c+1) x [r, r+1). A segment is cut at every grid line it crosses (the parameters t of
+the crossings, as in Amanatides-Woo, but computed for all lines at once with numpy); the piece
+between two consecutive cuts lies in exactly one cell, found from its midpoint. The cut points
+themselves are also assigned their cell (half-open rule), so a segment that only touches a
+blocked cell at one point is still reported. This is the check every returned path must pass:
+sampled motion checks clip corners, this does not.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+INOPERABLE = 1.0
+
+
+def segment_cells(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cells crossed by the segment p0 -> p1.
+
+    Returns (piece_cells (K, 2) int [col, row], piece_lengths (K,), point_cells (M, 2) int): the
+    cell of each piece between consecutive grid-line crossings with its length, and the cells of
+    the crossing points and end points (for the half-open boundary rule).
+    """
+    p0 = np.asarray(p0, dtype=float)
+    p1 = np.asarray(p1, dtype=float)
+    d = p1 - p0
+    ts = [np.array([0.0, 1.0])]
+    for axis in (0, 1):
+        if d[axis] != 0.0:
+            lo, hi = sorted((p0[axis], p1[axis]))
+            lines = np.arange(np.ceil(lo), np.floor(hi) + 1.0)
+            ts.append((lines - p0[axis]) / d[axis])
+    t = np.unique(np.clip(np.concatenate(ts), 0.0, 1.0))
+    points = p0 + t[:, None] * d
+    mids = p0 + (0.5 * (t[:-1] + t[1:]))[:, None] * d
+    lengths = np.diff(t) * float(np.hypot(d[0], d[1]))
+    keep = lengths > 0.0
+    piece_cells = np.floor(mids[keep]).astype(np.int64)
+    point_cells = np.floor(points).astype(np.int64)
+    return piece_cells, lengths[keep], point_cells
+
+
+def _lookup(cost: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Cost of each [col, row] cell; cells outside the grid count as inoperable."""
+    h, w = cost.shape
+    inside = (cells[:, 0] >= 0) & (cells[:, 0] < w) & (cells[:, 1] >= 0) & (cells[:, 1] < h)
+    out = np.full(len(cells), INOPERABLE)
+    out[inside] = cost[cells[inside, 1], cells[inside, 0]]
+    return out
+
+
+def segment_is_clear(cost: np.ndarray, p0: np.ndarray, p1: np.ndarray,
+                     limit: float = INOPERABLE) -> bool:
+    """True when no cell the segment touches has a cost at or above ``limit``."""
+    pieces, _, points = segment_cells(p0, p1)
+    return bool(np.all(_lookup(cost, pieces) < limit) and np.all(_lookup(cost, points) < limit))
+
+
+def segment_cost(cost: np.ndarray, p0: np.ndarray, p1: np.ndarray) -> tuple[float, float]:
+    """(length, integral of operational cost along the segment), both in cells."""
+    pieces, lengths, _ = segment_cells(p0, p1)
+    return float(lengths.sum()), float(np.dot(_lookup(cost, pieces), lengths))
+
+
+def path_is_clear(cost: np.ndarray, path: np.ndarray, limit: float = INOPERABLE) -> bool:
+    """True when no segment of the polyline touches a cell at or above ``limit``."""
+    path = np.asarray(path, dtype=float)
+    if len(path) == 1:
+        return bool(_lookup(cost, np.floor(path).astype(np.int64))[0] < limit)
+    return all(segment_is_clear(cost, path[i], path[i + 1], limit) for i in range(len(path) - 1))
+
+
+def path_first_blocked_segment(cost: np.ndarray, path: np.ndarray) -> int:
+    """Index of the first segment that touches an inoperable cell, or -1."""
+    for i in range(len(path) - 1):
+        if not segment_is_clear(cost, path[i], path[i + 1]):
+            return i
+    return -1
+
+
+def path_length_and_cost(cost: np.ndarray, path: np.ndarray) -> tuple[float, float]:
+    """(length, integral of operational cost) of the polyline, in cells."""
+    total_length = 0.0
+    total_cost = 0.0
+    for i in range(len(path) - 1):
+        length, op_cost = segment_cost(cost, path[i], path[i + 1])
+        total_length += length
+        total_cost += op_cost
+    return total_length, total_cost

@@ -1,0 +1,309 @@
+"""Planning on the operational cost map with OMPL's RRT-Connect (paper IV-D), no ROS in here.
+
+How the cost enters (free space first, operable cells when needed):
+1. Tier ``free``: plan where the cost is exactly 0. A path found here crosses no object at all.
+   It gets ``free_fraction`` of the budget (skipped when start or goal already sits in an
+   operable cell, e.g. while the arm pushes an object).
+2. Tier ``operable``: plan where the cost is below 1, then trade length against cost with a
+   small optimiser (random shortcuts and vertex moves that lower length + w * integral of cost).
+In both tiers the final path is checked exactly, cell by cell (grid_geometry), and refused if it
+touches an inoperable cell.
+
+Why the sampled motion check cannot clip a corner here: a state is valid only when the square of
+half-width 0.25 cell around it touches no blocked cell (precomputed on a 4x finer grid, so the
+Python validity callback is one list lookup returning a Python bool), and OMPL's discrete motion
+validator checks states at most 0.49 cell apart, so every point of a checked motion lies within
+0.25 cell of a checked state. Narrow passages lose 0.25 cell on each side (a one-cell corridor
+keeps a 0.5-cell band), which is the price of exactness without a C++ checker.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from paip_planner import grid_geometry as gg
+
+SUBDIV = 4                 # validity grid cells per map cell and axis
+CHECK_SPACING_CELLS = 0.49  # longest gap between two checked states of a motion (< 2 * 0.25)
+
+_OMPL = None
+
+
+def ompl_modules():
+    """Import OMPL once, quietly (its import is slow and its INFO log noisy)."""
+    global _OMPL
+    if _OMPL is None:
+        import ompl.base as ob
+        import ompl.geometric as og
+        import ompl.util as ou
+        ou.setLogLevel(ou.LogLevel.LOG_ERROR)
+        _OMPL = (ob, og, ou)
+    return _OMPL
+
+
+@dataclass
+class PlanResult:
+    """Outcome of one query. ``success`` means exact: reaches the goal, touches no blocked cell."""
+
+    success: bool
+    path: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    reason: str = ''
+    tier: str = ''
+    length_cells: float = 0.0
+    operational_cost: float = 0.0   # integral of cost along the path, cells (cost x length)
+    solve_time_s: float = 0.0
+
+
+def validate_grid(cost: np.ndarray, expected_shape: tuple[int, int] | None = None) -> np.ndarray:
+    """Return the grid as float64 or raise ValueError saying what is wrong with it."""
+    grid = np.asarray(cost, dtype=float)
+    if grid.ndim != 2 or grid.shape[0] < 2 or grid.shape[1] < 2:
+        raise ValueError(f'cost grid must be 2-D with at least 2 x 2 cells, got shape {grid.shape}')
+    if expected_shape is not None and tuple(grid.shape) != tuple(expected_shape):
+        raise ValueError(f'cost grid has shape {grid.shape}, expected {tuple(expected_shape)}')
+    if not np.all(np.isfinite(grid)):
+        raise ValueError('cost grid contains NaN or infinite values')
+    if grid.min() < 0.0 or grid.max() > 1.0:
+        raise ValueError(f'cost grid values must lie in [0, 1], got [{grid.min()}, {grid.max()}]')
+    return grid
+
+
+def conservative_validity(traversable: np.ndarray) -> np.ndarray:
+    """Validity on the 4x grid: sub-cell valid when the 0.25-cell square of each of its points is.
+
+    Sub-cell i (along one axis) covers [i/4, (i+1)/4); the squares of its points cover
+    [(i-1)/4, (i+2)/4), i.e. cells {c-1, c} for i = 4c, {c} for 4c+1 and 4c+2, {c, c+1} for 4c+3.
+    Returns a (4H+1) x (4W+1) bool array (the last row and column, on the map's far edge, invalid).
+    """
+    h, w = traversable.shape
+    padded = np.pad(traversable, 1, constant_values=False)  # padded index c+1 = cell c
+
+    def needed(n: int) -> tuple[np.ndarray, np.ndarray]:
+        i = np.arange(SUBDIV * n + 1)
+        c, k = i // SUBDIV, i % SUBDIV
+        return np.where(k == 0, c, c + 1), np.where(k == SUBDIV - 1, c + 2, c + 1)
+
+    ax, bx = needed(w)
+    ay, by = needed(h)
+    along_x = padded[:, ax] & padded[:, bx]
+    return along_x[ay, :] & along_x[by, :]
+
+
+class GridSpace:
+    """One OMPL SpaceInformation over the map with a list-lookup validity checker."""
+
+    def __init__(self, shape: tuple[int, int]):
+        ob, _, _ = ompl_modules()
+        self.shape = shape
+        h, w = shape
+        self.space = ob.RealVectorStateSpace(2)
+        bounds = ob.RealVectorBounds(2)
+        bounds.setLow(0, 0.0)
+        bounds.setHigh(0, float(w))
+        bounds.setLow(1, 0.0)
+        bounds.setHigh(1, float(h))
+        self.space.setBounds(bounds)
+        self.si = ob.SpaceInformation(self.space)
+        self.valid: list[bool] = [False] * ((SUBDIV * h + 1) * (SUBDIV * w + 1))
+        self.valid_grid = np.zeros((SUBDIV * h + 1, SUBDIV * w + 1), dtype=bool)
+        self.checker = self._make_checker()
+        self.si.setStateValidityChecker(self.checker)
+        self.si.setStateValidityCheckingResolution(
+            CHECK_SPACING_CELLS / self.space.getMaximumExtent())
+        self.si.setup()
+
+    def _make_checker(self):
+        valid, stride, scale = self.valid, SUBDIV * self.shape[1] + 1, float(SUBDIV)
+
+        def is_valid(state, valid=valid, stride=stride, scale=scale) -> bool:
+            return valid[int(state[1] * scale) * stride + int(state[0] * scale)]
+        return is_valid
+
+    def set_traversable(self, traversable: np.ndarray) -> None:
+        """Replace the validity table in place (the checker closure keeps the same list)."""
+        self.valid_grid = conservative_validity(traversable)
+        self.valid[:] = self.valid_grid.ravel().tolist()
+
+    def point_valid(self, p: np.ndarray) -> bool:
+        """The checker's answer for a point given as numpy."""
+        i, j = int(p[1] * SUBDIV), int(p[0] * SUBDIV)
+        return bool(0 <= i < self.valid_grid.shape[0] and 0 <= j < self.valid_grid.shape[1]
+                    and self.valid_grid[i, j])
+
+    def state(self, p: np.ndarray):
+        """An OMPL state at p."""
+        ob, _, _ = ompl_modules()
+        s = ob.State(self.space)
+        s[0], s[1] = float(p[0]), float(p[1])
+        return s
+
+
+class CostAwareOptimiser:
+    """Shortcuts and vertex moves that lower J = length + w * integral of cost (both in cells)."""
+
+    def __init__(self, cost: np.ndarray, weight: float, rng: np.random.Generator):
+        self.cost = cost
+        self.weight = weight
+        self.rng = rng
+
+    def segment_j(self, a: np.ndarray, b: np.ndarray) -> float:
+        """J of one segment, inf when it touches an inoperable cell."""
+        if not gg.segment_is_clear(self.cost, a, b):
+            return math.inf
+        length, op_cost = gg.segment_cost(self.cost, a, b)
+        return length + self.weight * op_cost
+
+    def optimise(self, path: np.ndarray, deadline: float, max_iterations: int = 200) -> np.ndarray:
+        """Improve the path until the deadline; the end points never move."""
+        pts = [np.asarray(p, dtype=float) for p in path]
+        seg = [self.segment_j(pts[i], pts[i + 1]) for i in range(len(pts) - 1)]
+        for _ in range(max_iterations):
+            if time.perf_counter() >= deadline or len(pts) < 3:
+                break
+            if self.rng.random() < 0.5:
+                i, j = sorted(self.rng.choice(len(pts), size=2, replace=False))
+                if j - i < 2:
+                    continue
+                candidate = self.segment_j(pts[i], pts[j])
+                if candidate < sum(seg[i:j]) - 1e-9:
+                    pts[i + 1:j] = []
+                    seg[i:j] = [candidate]
+            else:
+                k = int(self.rng.integers(1, len(pts) - 1))
+                moved = pts[k] + self.rng.normal(0.0, 1.5, size=2)
+                a, b = self.segment_j(pts[k - 1], moved), self.segment_j(moved, pts[k + 1])
+                if a + b < seg[k - 1] + seg[k] - 1e-9:
+                    pts[k], seg[k - 1], seg[k] = moved, a, b
+        return np.array(pts)
+
+
+class GridPlanner:
+    """RRT-Connect on the cost grid, free space first, operable cells when needed."""
+
+    def __init__(self, range_cells: float = 10.0, cost_weight: float = 10.0,
+                 free_first: bool = True, free_fraction: float = 0.4,
+                 cost_aware: bool = True, simplify: bool = True,
+                 expected_shape: tuple[int, int] | None = None, seed: int = 0,
+                 planner_factory=None):
+        self.range_cells = range_cells
+        self.cost_weight = cost_weight
+        self.free_first = free_first
+        self.free_fraction = free_fraction
+        self.cost_aware = cost_aware
+        self.simplify = simplify
+        self.expected_shape = expected_shape
+        self.rng = np.random.default_rng(seed)
+        self.planner_factory = planner_factory
+        self.cost: np.ndarray | None = None
+        self._tiers: dict[str, tuple[GridSpace, object, object]] = {}
+        self._shape: tuple[int, int] | None = None
+
+    def _make_planner(self, space: GridSpace):
+        _, og, _ = ompl_modules()
+        if self.planner_factory is not None:
+            return self.planner_factory(space.si)
+        planner = og.RRTConnect(space.si)
+        planner.setRange(self.range_cells)
+        return planner
+
+    def set_map(self, cost: np.ndarray) -> None:
+        """Validate and load a cost grid in [0, 1] (1 inoperable); ValueError on a bad grid."""
+        grid = validate_grid(cost, self.expected_shape)
+        _, og, _ = ompl_modules()
+        if grid.shape != self._shape:
+            self._tiers = {}
+            for name in ('free', 'operable'):
+                space = GridSpace(grid.shape)
+                self._tiers[name] = (space, self._make_planner(space), og.PathSimplifier(space.si))
+            self._shape = grid.shape
+        self._tiers['free'][0].set_traversable(grid <= 0.0)
+        self._tiers['operable'][0].set_traversable(grid < gg.INOPERABLE)
+        self.cost = grid
+
+    def _endpoint_problem(self, p: np.ndarray) -> str:
+        h, w = self.cost.shape
+        if not (np.all(np.isfinite(p)) and 0.0 <= p[0] < w and 0.0 <= p[1] < h):
+            return 'outside the map'
+        if self.cost[int(p[1]), int(p[0])] >= gg.INOPERABLE:
+            return 'in an inoperable cell'
+        return ''
+
+    def plan(self, start, goal, time_limit_s: float) -> PlanResult:
+        """Plan start -> goal (continuous cell coordinates) within time_limit_s seconds."""
+        t0 = time.perf_counter()
+        deadline = t0 + time_limit_s
+        if self.cost is None:
+            return PlanResult(False, reason='no cost map loaded')
+        start = np.asarray(start, dtype=float).reshape(2)
+        goal = np.asarray(goal, dtype=float).reshape(2)
+        for name, p in (('start', start), ('goal', goal)):
+            problem = self._endpoint_problem(p)
+            if problem:
+                return PlanResult(False, reason=f'{name} {problem}',
+                                  solve_time_s=time.perf_counter() - t0)
+        tiers = ['operable']
+        if self.free_first and self._cell_cost(start) <= 0.0 and self._cell_cost(goal) <= 0.0:
+            tiers = ['free', 'operable']
+        reasons = []
+        for index, tier in enumerate(tiers):
+            remaining = deadline - time.perf_counter()
+            share = self.free_fraction if index < len(tiers) - 1 else 1.0
+            result = self._plan_tier(tier, start, goal, remaining * share, deadline)
+            if result.success:
+                result.solve_time_s = time.perf_counter() - t0
+                return result
+            reasons.append(f'{tier}: {result.reason}')
+        return PlanResult(False, reason='; '.join(reasons), solve_time_s=time.perf_counter() - t0)
+
+    def _cell_cost(self, p: np.ndarray) -> float:
+        return float(self.cost[int(p[1]), int(p[0])])
+
+    def _snap(self, space: GridSpace, p: np.ndarray) -> np.ndarray:
+        """A valid planning end point for p: p itself, or its cell centre (same cell, so the
+        joining segment stays inside one traversable cell)."""
+        if space.point_valid(p):
+            return p
+        return np.floor(p) + 0.5
+
+    def _plan_tier(self, tier: str, start: np.ndarray, goal: np.ndarray, budget_s: float,
+                   deadline: float) -> PlanResult:
+        space, planner, simplifier = self._tiers[tier]
+        ob, og, _ = ompl_modules()
+        s, g = self._snap(space, start), self._snap(space, goal)
+        if not (space.point_valid(s) and space.point_valid(g)):
+            return PlanResult(False, reason='start or goal cell too narrow for this tier')
+        if budget_s <= 0.0:
+            return PlanResult(False, reason='no time left')
+        planner.clear()
+        pdef = ob.ProblemDefinition(space.si)
+        pdef.setStartAndGoalStates(space.state(s), space.state(g))
+        planner.setProblemDefinition(pdef)
+        planner.solve(budget_s)
+        if not pdef.hasExactSolution():
+            return PlanResult(False, reason=f'no exact solution within {budget_s:.4f} s')
+        og_path = pdef.getSolutionPath()
+        if self.simplify and time.perf_counter() < deadline:
+            simplifier.reduceVertices(og_path)
+            if time.perf_counter() < deadline:
+                simplifier.shortcutPath(og_path)
+        path = np.array([[st[0], st[1]] for st in og_path.getStates()], dtype=float)
+        if tier == 'operable' and self.cost_aware and time.perf_counter() < deadline:
+            optimiser = CostAwareOptimiser(self.cost, self.cost_weight, self.rng)
+            path = optimiser.optimise(path, deadline)
+        return self._finish(tier, start, goal, path)
+
+    def _finish(self, tier: str, start: np.ndarray, goal: np.ndarray,
+                path: np.ndarray) -> PlanResult:
+        if not np.array_equal(path[0], start):
+            path = np.vstack([start, path])
+        if not np.array_equal(path[-1], goal):
+            path = np.vstack([path, goal])
+        bad = gg.path_first_blocked_segment(self.cost, path)
+        if bad >= 0:
+            return PlanResult(False, reason=f'exact check: segment {bad} touches an inoperable cell')
+        length, op_cost = gg.path_length_and_cost(self.cost, path)
+        return PlanResult(True, path=path, tier=tier, length_cells=length,
+                          operational_cost=op_cost)
