@@ -88,3 +88,46 @@ def path_length_and_cost(cost: np.ndarray, path: np.ndarray) -> tuple[float, flo
         total_length += length
         total_cost += op_cost
     return total_length, total_cost
+
+
+def component_labels(traversable: np.ndarray) -> np.ndarray:
+    """4-connected component label of each traversable cell (-1 elsewhere).
+
+    Runs of traversable cells per row are united with the overlapping runs of the next row
+    (union-find over runs), so the Python work scales with the number of runs, not cells:
+    about a millisecond on a 100 x 100 map.
+    """
+    h, w = traversable.shape
+    padded = np.zeros((h, w + 2), dtype=np.int8)
+    padded[:, 1:-1] = traversable
+    edges = np.diff(padded, axis=1)
+    rows_s, cols_s = np.nonzero(edges == 1)
+    _, cols_e = np.nonzero(edges == -1)  # same row order, run [start, end)
+    n = len(rows_s)
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    row_first = np.searchsorted(rows_s, np.arange(h + 1)).tolist()
+    starts, ends = cols_s.tolist(), cols_e.tolist()
+    for r in range(h - 1):
+        i, i_end = row_first[r], row_first[r + 1]
+        j, j_end = row_first[r + 1], row_first[r + 2]
+        while i < i_end and j < j_end:
+            if starts[i] < ends[j] and starts[j] < ends[i]:
+                a, b = find(i), find(j)
+                if a != b:
+                    parent[b] = a
+            if ends[i] < ends[j]:
+                i += 1
+            else:
+                j += 1
+    labels = np.full((h, w), -1, dtype=np.int32)
+    roots = [find(i) for i in range(n)]
+    for k in range(n):
+        labels[rows_s[k], starts[k]:ends[k]] = roots[k]
+    return labels

@@ -114,6 +114,7 @@ class GridSpace:
         self.si.setStateValidityCheckingResolution(
             CHECK_SPACING_CELLS / self.space.getMaximumExtent())
         self.si.setup()
+        self._a, self._b = self.space.allocState(), self.space.allocState()
 
     def _make_checker(self):
         valid, stride, scale = self.valid, SUBDIV * self.shape[1] + 1, float(SUBDIV)
@@ -133,36 +134,55 @@ class GridSpace:
         return bool(0 <= i < self.valid_grid.shape[0] and 0 <= j < self.valid_grid.shape[1]
                     and self.valid_grid[i, j])
 
-    def state(self, p: np.ndarray):
-        """An OMPL state at p."""
-        ob, _, _ = ompl_modules()
-        s = ob.State(self.space)
-        s[0], s[1] = float(p[0]), float(p[1])
-        return s
+    def states(self, a: np.ndarray, b: np.ndarray):
+        """Two OMPL states at a and b (reused buffers: the problem definition copies them)."""
+        for state, p in ((self._a, a), (self._b, b)):
+            state[0], state[1] = float(p[0]), float(p[1])
+        return self._a, self._b
 
 
 class CostAwareOptimiser:
-    """Shortcuts and vertex moves that lower J = length + w * integral of cost (both in cells)."""
+    """Shortcuts and vertex moves that lower J = length + w * integral of cost (both in cells).
 
-    def __init__(self, cost: np.ndarray, weight: float, rng: np.random.Generator):
+    A candidate segment is sampled every CHECK_SPACING_CELLS: valid when every sample is valid
+    on the tier's conservative grid (so the segment is exactly clear, as for OMPL's motions), its
+    cost integral estimated from the samples' cells. One numpy pass per segment (~15 us).
+    """
+
+    def __init__(self, cost: np.ndarray, valid_grid: np.ndarray, weight: float,
+                 rng: np.random.Generator):
         self.cost = cost
+        self.valid_grid = valid_grid
         self.weight = weight
         self.rng = rng
+        self.patience = 40  # iterations without improvement before giving up
 
     def segment_j(self, a: np.ndarray, b: np.ndarray) -> float:
-        """J of one segment, inf when it touches an inoperable cell."""
-        if not gg.segment_is_clear(self.cost, a, b):
+        """J of one segment, inf when it leaves the tier's valid region."""
+        length = float(math.hypot(b[0] - a[0], b[1] - a[1]))
+        n = max(1, math.ceil(length / CHECK_SPACING_CELLS))
+        t = np.linspace(0.0, 1.0, n + 1)
+        pts = a + t[:, None] * (b - a)
+        sub = np.floor(pts * SUBDIV).astype(np.int64)
+        gh, gw = self.valid_grid.shape
+        if sub.min() < 0 or sub[:, 0].max() >= gw or sub[:, 1].max() >= gh:
             return math.inf
-        length, op_cost = gg.segment_cost(self.cost, a, b)
-        return length + self.weight * op_cost
+        if not self.valid_grid[sub[:, 1], sub[:, 0]].all():
+            return math.inf
+        cells = sub // SUBDIV
+        h, w = self.cost.shape
+        costs = self.cost[np.minimum(cells[:, 1], h - 1), np.minimum(cells[:, 0], w - 1)]
+        return length * (1.0 + self.weight * float(costs.mean()))
 
-    def optimise(self, path: np.ndarray, deadline: float, max_iterations: int = 200) -> np.ndarray:
+    def optimise(self, path: np.ndarray, deadline: float, max_iterations: int = 150) -> np.ndarray:
         """Improve the path until the deadline; the end points never move."""
         pts = [np.asarray(p, dtype=float) for p in path]
         seg = [self.segment_j(pts[i], pts[i + 1]) for i in range(len(pts) - 1)]
+        stalled = 0
         for _ in range(max_iterations):
-            if time.perf_counter() >= deadline or len(pts) < 3:
+            if time.perf_counter() >= deadline or len(pts) < 3 or stalled >= self.patience:
                 break
+            stalled += 1
             if self.rng.random() < 0.5:
                 i, j = sorted(self.rng.choice(len(pts), size=2, replace=False))
                 if j - i < 2:
@@ -171,12 +191,14 @@ class CostAwareOptimiser:
                 if candidate < sum(seg[i:j]) - 1e-9:
                     pts[i + 1:j] = []
                     seg[i:j] = [candidate]
+                    stalled = 0
             else:
                 k = int(self.rng.integers(1, len(pts) - 1))
                 moved = pts[k] + self.rng.normal(0.0, 1.5, size=2)
                 a, b = self.segment_j(pts[k - 1], moved), self.segment_j(moved, pts[k + 1])
                 if a + b < seg[k - 1] + seg[k] - 1e-9:
                     pts[k], seg[k - 1], seg[k] = moved, a, b
+                    stalled = 0
         return np.array(pts)
 
 
@@ -194,6 +216,7 @@ class GridPlanner:
         self.free_fraction = free_fraction
         self.cost_aware = cost_aware
         self.simplify = simplify
+        self.reserve_fraction = 0.25  # of the budget, kept for the exact check and slack
         self.expected_shape = expected_shape
         self.rng = np.random.default_rng(seed)
         self.planner_factory = planner_factory
@@ -219,8 +242,10 @@ class GridPlanner:
                 space = GridSpace(grid.shape)
                 self._tiers[name] = (space, self._make_planner(space), og.PathSimplifier(space.si))
             self._shape = grid.shape
-        self._tiers['free'][0].set_traversable(grid <= 0.0)
-        self._tiers['operable'][0].set_traversable(grid < gg.INOPERABLE)
+        self._labels = {}
+        for name, traversable in (('free', grid <= 0.0), ('operable', grid < gg.INOPERABLE)):
+            self._tiers[name][0].set_traversable(traversable)
+            self._labels[name] = gg.component_labels(traversable)
         self.cost = grid
 
     def _endpoint_problem(self, p: np.ndarray) -> str:
@@ -235,6 +260,7 @@ class GridPlanner:
         """Plan start -> goal (continuous cell coordinates) within time_limit_s seconds."""
         t0 = time.perf_counter()
         deadline = t0 + time_limit_s
+        self._limit_s = time_limit_s
         if self.cost is None:
             return PlanResult(False, reason='no cost map loaded')
         start = np.asarray(start, dtype=float).reshape(2)
@@ -244,8 +270,11 @@ class GridPlanner:
             if problem:
                 return PlanResult(False, reason=f'{name} {problem}',
                                   solve_time_s=time.perf_counter() - t0)
+        if not self._connected('operable', start, goal):
+            return PlanResult(False, reason='no path: start and goal are not connected through '
+                              'traversable cells', solve_time_s=time.perf_counter() - t0)
         tiers = ['operable']
-        if self.free_first and self._cell_cost(start) <= 0.0 and self._cell_cost(goal) <= 0.0:
+        if self.free_first and self._connected('free', start, goal):
             tiers = ['free', 'operable']
         reasons = []
         for index, tier in enumerate(tiers):
@@ -258,8 +287,11 @@ class GridPlanner:
             reasons.append(f'{tier}: {result.reason}')
         return PlanResult(False, reason='; '.join(reasons), solve_time_s=time.perf_counter() - t0)
 
-    def _cell_cost(self, p: np.ndarray) -> float:
-        return float(self.cost[int(p[1]), int(p[0])])
+    def _connected(self, tier: str, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the cells of a and b lie in one 4-connected component of the tier."""
+        labels = self._labels[tier]
+        la, lb = labels[int(a[1]), int(a[0])], labels[int(b[1]), int(b[0])]
+        return bool(la >= 0 and la == lb)
 
     def _snap(self, space: GridSpace, p: np.ndarray) -> np.ndarray:
         """A valid planning end point for p: p itself, or its cell centre (same cell, so the
@@ -279,7 +311,7 @@ class GridPlanner:
             return PlanResult(False, reason='no time left')
         planner.clear()
         pdef = ob.ProblemDefinition(space.si)
-        pdef.setStartAndGoalStates(space.state(s), space.state(g))
+        pdef.setStartAndGoalStates(*space.states(s, g))
         planner.setProblemDefinition(pdef)
         planner.solve(budget_s)
         if not pdef.hasExactSolution():
@@ -287,12 +319,11 @@ class GridPlanner:
         og_path = pdef.getSolutionPath()
         if self.simplify and time.perf_counter() < deadline:
             simplifier.reduceVertices(og_path)
-            if time.perf_counter() < deadline:
-                simplifier.shortcutPath(og_path)
         path = np.array([[st[0], st[1]] for st in og_path.getStates()], dtype=float)
+        opt_deadline = deadline - self.reserve_fraction * self._limit_s
         if tier == 'operable' and self.cost_aware and time.perf_counter() < deadline:
-            optimiser = CostAwareOptimiser(self.cost, self.cost_weight, self.rng)
-            path = optimiser.optimise(path, deadline)
+            optimiser = CostAwareOptimiser(self.cost, space.valid_grid, self.cost_weight, self.rng)
+            path = optimiser.optimise(path, opt_deadline)
         return self._finish(tier, start, goal, path)
 
     def _finish(self, tier: str, start: np.ndarray, goal: np.ndarray,

@@ -1,0 +1,18 @@
+/**:
+  ros__parameters:
+    # interactive_planner
+    replan_rate_hz: 50.0          # replans per second of (sim) time
+    time_limit_s: 0.012           # planning budget of one replan, s (fits the 20 ms period)
+    range_cells: 10.0             # RRT-Connect extension length, cells
+    cost_weight: 10.0             # w in J = length + w * integral of operational cost
+    free_first: true              # plan through free cells first, operable cells when needed
+    unknown_cost: 0.0             # cost given to unknown (-1) cells, in [0, 1)
+    ee_height_m: 0.10             # z of the published plan, m above the shelf
+    workspace_min_xy: [0.30, 0.05]
+    workspace_max_xy: [0.85, 0.60]
+    grid_size: 100
+    goal_tolerance_m: 0.01        # Reach success distance when the goal gives 0
+    reach_timeout_s: 120.0        # sim seconds before a Reach goal is aborted
+    t_conf: 0.5                   # Tr(P) at or below which an object counts as modelled
+    footprint_margin_m: 0.005     # an object lies on the path when within this of it
+    seed: 0

@@ -1,0 +1,163 @@
+"""Planning core on maps with a known answer, and the exact-path property."""
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from paip_planner import grid_geometry as gg
+from paip_planner.maps import generate_map_set
+from paip_planner.planning_core import GridPlanner, conservative_validity
+
+LIMIT_S = 0.5  # generous: these tests check answers, not speed (benchmarks do that)
+
+
+def corridor_map() -> np.ndarray:
+    """Blocked everywhere except a one-cell-wide L-shaped corridor."""
+    grid = np.ones((40, 40))
+    grid[5, 5:35] = 0.0
+    grid[5:35, 34] = 0.0
+    return grid
+
+
+def wall_map(gap_cost: float) -> np.ndarray:
+    """A vertical inoperable wall at column 20 with one 3-cell gap of the given cost."""
+    grid = np.zeros((40, 40))
+    grid[:, 20] = 1.0
+    grid[18:21, 20] = gap_cost
+    return grid
+
+
+def planner_for(grid: np.ndarray, **kwargs) -> GridPlanner:
+    planner = GridPlanner(seed=1, **kwargs)
+    planner.set_map(grid)
+    return planner
+
+
+def test_one_cell_corridor_is_followed_exactly():
+    grid = corridor_map()
+    result = planner_for(grid).plan((5.5, 5.5), (34.5, 34.5), LIMIT_S)
+    assert result.success, result.reason
+    assert gg.path_is_clear(grid, result.path)
+    assert result.path[0] == pytest.approx([5.5, 5.5])
+    assert result.path[-1] == pytest.approx([34.5, 34.5])
+    # the corridor's length is 29 + 29 cells between the centres; a path cannot be shorter
+    assert 58.0 - 1e-6 <= result.length_cells <= 62.0
+    assert result.operational_cost == pytest.approx(0.0)
+
+
+def test_wall_with_operable_gap_goes_through_the_gap_at_its_cost():
+    grid = wall_map(gap_cost=0.5)
+    result = planner_for(grid).plan((5.5, 5.5), (35.5, 35.5), LIMIT_S)
+    assert result.success, result.reason
+    assert result.tier == 'operable'
+    cells = np.vstack([gg.segment_cells(a, b)[0]
+                       for a, b in zip(result.path[:-1], result.path[1:])])
+    crossing = cells[cells[:, 0] == 20]
+    assert len(crossing) > 0 and np.all((crossing[:, 1] >= 18) & (crossing[:, 1] <= 20))
+    # crossing one column of cost 0.5 costs at least 0.5 cell-cost
+    assert result.operational_cost >= 0.5 - 1e-6
+    assert gg.path_is_clear(grid, result.path)
+
+
+def test_free_gap_is_preferred_over_a_shorter_operable_one():
+    grid = wall_map(gap_cost=0.9)
+    grid[2:4, 20] = 0.0            # a free gap far from the straight line
+    result = planner_for(grid).plan((5.5, 20.5), (35.5, 20.5), LIMIT_S)
+    assert result.success, result.reason
+    assert result.tier == 'free'
+    assert result.operational_cost == pytest.approx(0.0)
+
+
+def test_fully_blocked_wall_is_reported_not_connected():
+    grid = wall_map(gap_cost=1.0)
+    result = planner_for(grid).plan((5.5, 5.5), (35.5, 35.5), LIMIT_S)
+    assert not result.success
+    assert 'not connected' in result.reason
+
+
+@pytest.mark.parametrize('start, goal, reason', [
+    ((-1.0, 5.0), (30.5, 30.5), 'start outside the map'),
+    ((5.5, 5.5), (40.0, 10.0), 'goal outside the map'),
+    ((float('nan'), 5.0), (30.5, 30.5), 'start outside the map'),
+    ((5.5, 5.5), (10.5, 10.5), 'goal in an inoperable cell'),
+    ((10.5, 10.5), (30.5, 30.5), 'start in an inoperable cell'),
+])
+def test_bad_endpoints_get_a_clear_reason(start, goal, reason):
+    grid = np.zeros((40, 40))
+    grid[8:13, 8:13] = 1.0          # an inoperable object around (10, 10)
+    result = planner_for(grid).plan(start, goal, LIMIT_S)
+    assert not result.success
+    assert result.reason == reason
+
+
+@pytest.mark.parametrize('grid, message', [
+    (np.full((40, 40), np.nan), 'NaN'),
+    (np.zeros(40), '2-D'),
+    (np.full((40, 40), 1.5), r'\[0, 1\]'),
+    (np.zeros((30, 40)), 'expected'),
+])
+def test_bad_grids_are_refused(grid, message):
+    planner = GridPlanner(expected_shape=(40, 40))
+    with pytest.raises(ValueError, match=message):
+        planner.set_map(grid)
+
+
+def test_map_change_is_used():
+    grid = np.zeros((40, 40))
+    planner = planner_for(grid)
+    straight = planner.plan((2.5, 20.5), (37.5, 20.5), LIMIT_S)
+    assert straight.success and len(straight.path) == 2
+    grid[10:30, 15:25] = 1.0
+    planner.set_map(grid)
+    detour = planner.plan((2.5, 20.5), (37.5, 20.5), LIMIT_S)
+    assert detour.success and len(detour.path) > 2
+    assert gg.path_is_clear(grid, detour.path)
+
+
+def test_conservative_validity_keeps_a_band_in_a_one_cell_corridor():
+    traversable = np.zeros((3, 3), dtype=bool)
+    traversable[1, :] = True
+    valid = conservative_validity(traversable)
+    # row 1 of the map covers sub-rows 4..7: sub-rows 5 and 6 (y in [1.25, 1.75)) stay valid
+    assert valid[5, 4:9].all() and valid[6, 4:9].all()
+    assert not valid[4].any() and not valid[7].any()
+
+
+def test_segment_touching_a_blocked_corner_is_refused():
+    grid = np.zeros((4, 4))
+    grid[1, 1] = 1.0
+    assert not gg.segment_is_clear(grid, np.array([0.5, 0.5]), np.array([3.5, 3.5]))
+    assert gg.segment_is_clear(grid, np.array([0.5, 0.5]), np.array([3.5, 0.5]))
+
+
+def test_generated_queries_are_solved_exactly():
+    maps, queries = generate_map_set(seed=3, count=5)
+    planner = GridPlanner(seed=0)
+    for grid, qs in zip(maps, queries):
+        planner.set_map(grid)
+        for q in qs:
+            result = planner.plan(q[:2] + 0.5, q[2:] + 0.5, LIMIT_S)
+            assert result.success, result.reason
+            assert gg.path_is_clear(grid, result.path)
+
+
+@st.composite
+def random_maps(draw):
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
+    size = draw(st.integers(8, 30))
+    grid = np.where(rng.random((size, size)) < draw(st.floats(0.0, 0.45)), 1.0, 0.0)
+    grid = np.where(rng.random((size, size)) < 0.2, rng.uniform(0.0, 0.99, (size, size)), grid)
+    start = rng.uniform(0.0, size - 1e-6, 2)
+    goal = rng.uniform(0.0, size - 1e-6, 2)
+    return grid, start, goal
+
+
+@settings(max_examples=60, deadline=None)
+@given(random_maps())
+def test_no_returned_path_touches_an_inoperable_cell(case):
+    grid, start, goal = case
+    result = planner_for(grid).plan(start, goal, 0.05)
+    if result.success:
+        assert gg.path_is_clear(grid, result.path)
+        assert result.path[0] == pytest.approx(start)
+        assert result.path[-1] == pytest.approx(goal)
