@@ -1,0 +1,89 @@
+"""What one closed-loop episode did, in the terms the paper's experiments count (no rclpy).
+
+An episode succeeds when every target is reached within tolerance inside the sim-time budget
+with no catastrophic event (contact force over the damage limit, an inoperable object displaced,
+the arm leaving the cabinet); the simulator judges reaching and catastrophes
+(paip_msgs/EpisodeStatus), this module only tracks them and summarises.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+
+@dataclass
+class ObjectReport:
+    """One memory-pool object as the robot ended up believing it."""
+
+    id: int
+    state: str
+    theta: list[float]
+    operable: bool
+    operational_cost: float
+    samples: int
+
+
+@dataclass
+class EpisodeSummary:
+    """The record ``paip experiment`` writes per episode (one JSON line)."""
+
+    success: bool = False
+    catastrophic: bool = False
+    outcome: str = 'running'
+    events: list[str] = field(default_factory=list)
+    targets_reached: list[bool] = field(default_factory=list)
+    sim_time_s: float = 0.0
+    wall_time_s: float = 0.0
+    replan_hz: float = 0.0
+    replans: int = 0
+    max_contact_force_n: float = 0.0
+    objects: list[ObjectReport] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        """Plain data for JSON."""
+        return asdict(self)
+
+    def describe(self) -> str:
+        """The lines the demo prints: what happened, in words."""
+        touched = [o for o in self.objects if o.samples > 0]
+        inoperable = [o for o in touched if not o.operable]
+        lines = [
+            f'outcome: {self.outcome} (success={self.success}, catastrophic={self.catastrophic}'
+            f'{", events: " + ", ".join(self.events) if self.events else ""})',
+            f'targets reached: {sum(self.targets_reached)}/{len(self.targets_reached)}',
+            f'time: {self.sim_time_s:.1f} s sim, {self.wall_time_s:.1f} s wall; '
+            f'replan rate {self.replan_hz:.1f} Hz (sim time), {self.replans} replans',
+            f'objects in the memory pool: {len(self.objects)}, touched: {len(touched)}, '
+            f'found inoperable (avoided): {len(inoperable)}',
+            f'largest contact force: {self.max_contact_force_n:.1f} N',
+        ]
+        for o in touched:
+            k, c, f = o.theta
+            lines.append(f'  object {o.id}: {o.state}, theta = [k {k:.0f} N/m, c {c:.1f} N s/m, '
+                         f'f {f:.2f} N], {"operable" if o.operable else "INOPERABLE"}, '
+                         f'cost {o.operational_cost:.2f}, {o.samples} samples')
+        return '\n'.join(lines)
+
+
+class TargetSequencer:
+    """Hands out the task targets one at a time, skipping those already reached or given up."""
+
+    def __init__(self, targets: list[tuple[float, float]]):
+        self.targets = list(targets)
+        self.abandoned: set[int] = set()
+        self.reached: list[bool] = [False] * len(targets)
+
+    def update_reached(self, reached: list[bool]) -> None:
+        """Take the simulator's view of which targets were reached."""
+        if len(reached) == len(self.targets):
+            self.reached = [a or b for a, b in zip(self.reached, reached)]
+
+    def abandon(self, index: int) -> None:
+        """The planner reported this target unreachable."""
+        self.abandoned.add(index)
+
+    def next_index(self) -> int | None:
+        """The first target neither reached nor abandoned, or None when none is left."""
+        for index, done in enumerate(self.reached):
+            if not done and index not in self.abandoned:
+                return index
+        return None
