@@ -1,1 +1,4 @@
-"""Motion intention and OMPL RRT-Connect interactive planning on the operational cost map, with the planner benchmark."""
+"""PaiP interactive planning: motion intention and OMPL RRT-Connect on the cost map.
+
+Also the planner benchmark (E1).
+"""

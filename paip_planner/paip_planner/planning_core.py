@@ -61,7 +61,7 @@ def validate_grid(cost: np.ndarray, expected_shape: tuple[int, int] | None = Non
     """Return the grid as float64 or raise ValueError saying what is wrong with it."""
     grid = np.asarray(cost, dtype=float)
     if grid.ndim != 2 or grid.shape[0] < 2 or grid.shape[1] < 2:
-        raise ValueError(f'cost grid must be 2-D with at least 2 x 2 cells, got shape {grid.shape}')
+        raise ValueError(f'cost grid must be 2-D with at least 2 x 2 cells, got {grid.shape}')
     if expected_shape is not None and tuple(grid.shape) != tuple(expected_shape):
         raise ValueError(f'cost grid has shape {grid.shape}, expected {tuple(expected_shape)}')
     if not np.all(np.isfinite(grid)):
@@ -294,8 +294,10 @@ class GridPlanner:
         return bool(la >= 0 and la == lb)
 
     def _snap(self, space: GridSpace, p: np.ndarray) -> np.ndarray:
-        """A valid planning end point for p: p itself, or its cell centre (same cell, so the
-        joining segment stays inside one traversable cell)."""
+        """A valid planning end point for p: p itself, or its cell centre.
+
+        The joining segment then stays inside p's own traversable cell.
+        """
         if space.point_valid(p):
             return p
         return np.floor(p) + 0.5
@@ -334,7 +336,7 @@ class GridPlanner:
             path = np.vstack([path, goal])
         bad = gg.path_first_blocked_segment(self.cost, path)
         if bad >= 0:
-            return PlanResult(False, reason=f'exact check: segment {bad} touches an inoperable cell')
+            return PlanResult(False, reason=f'exact check: segment {bad} touches a blocked cell')
         length, op_cost = gg.path_length_and_cost(self.cost, path)
         return PlanResult(True, path=path, tier=tier, length_cells=length,
                           operational_cost=op_cost)
