@@ -1,1 +1,1 @@
-"""Interaction-feature estimation from touch (recursive least squares theta), the memory pool and the observed grid."""
+"""Interaction features from touch (recursive least squares theta), memory pool, observed grid."""

@@ -1,0 +1,197 @@
+"""Recursive least squares for theta = [k, c, f] of F = k dx + c dx_dot + f sign(dx_dot).
+
+Paper eq. 1 to 3 solve Y = H theta + V by least squares; here the same solution is kept in
+recursive form so that every interaction pair costs O(1), with the covariance P_t of the
+estimate whose trace decides convergence (Tr(P_t) <= T_conf).
+
+Design choices (why):
+- Covariance form on a unit-noise matrix P~ = (H^T H + P0^-1)^-1 and a separately estimated
+  residual variance s^2, P_t = s^2 P~. The force noise of a real skin is not known exactly
+  and the model is an idealisation (inertia, contact chatter), so the trace is scaled by what
+  the residuals actually show, with the sensor's stated noise as a floor: an estimate never
+  claims more confidence than its data supports.
+- Samples with |dx_dot| below a deadband are not used: at rest the friction term is anything
+  in [-f, f] (static friction), so sign(dx_dot) is undefined and such samples would bias f.
+- Outlier rejection by innovation gating: once warm, a sample whose a-priori residual exceeds
+  gate_sigma standard deviations (of the predicted residual, s^2 (lambda + phi^T P~ phi))
+  is dropped. Impact spikes and contact chatter are short and large, which is what a gate
+  removes, while Gaussian noise passes. Many rejections in a row mean the estimate, not the
+  data, is wrong, so after max_consecutive_rejections the gate lets samples through again.
+- Forgetting factor lambda defaults to 1: theta is a constant property of an object, and
+  forgetting only inflates variance (and winds P up during weakly exciting pushes). It stays
+  a parameter for objects whose response changes (a bottle whose contents slosh).
+- Intermittent contact: the estimator is kept across contact episodes (the pool owns one per
+  object), because information from an earlier push stays valid; only the displacement
+  reference is per episode (see interaction.py).
+- A fixed object gives force without motion, which carries no information for least squares.
+  It is caught by a capability bound instead: an operable object (k < k_max, c < c_max,
+  f < f_max) can never push back with more than k_max dx + c_max dx_dot + f_max. Force above
+  that bound (plus a margin) for a few consecutive samples proves some component is at its
+  limit, so the object is inoperable. At dx ~ 0 this triggers at f_max + margin (21 N by
+  default), before a force limit set above it; it needs no estimate at all.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from paip_perception.operability import THETA_MAX_DEFAULT, operational_cost, reaches_limit
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    """Tuning of the estimator; every field is a node parameter of the same name."""
+
+    theta_max: tuple[float, float, float] = THETA_MAX_DEFAULT
+    force_noise_std_n: float = 0.2
+    prior_std_scale: float = 1.0
+    forgetting_factor: float = 1.0
+    velocity_deadband_m_s: float = 0.004
+    gate_sigma: float = 4.0
+    gate_warmup_samples: int = 30
+    max_consecutive_rejections: int = 20
+    trace_conf: float = 25.0
+    min_samples: int = 30
+    stall_margin_n: float = 1.0
+    stall_samples: int = 5
+    confidence_z: float = 2.0
+
+
+class ThetaEstimator:
+    """RLS estimate of one object's theta, its covariance and the stall (fixed-object) test."""
+
+    def __init__(self, config: EstimatorConfig | None = None) -> None:
+        self.config = config or EstimatorConfig()
+        self.theta_max = np.asarray(self.config.theta_max, dtype=float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything: prior mean 0, prior std prior_std_scale * theta_max."""
+        cfg = self.config
+        self.theta = np.zeros(3)
+        floor2 = cfg.force_noise_std_n ** 2
+        self._p_unit = np.diag((cfg.prior_std_scale * self.theta_max) ** 2) / floor2
+        self._rss = 0.0
+        self._n_eff = 0.0
+        self.samples = 0
+        self.rejected = 0
+        self.static = 0
+        self._consecutive_rejections = 0
+        self._stall_run = 0
+        self.stalled = False
+        self.stall_force_n = 0.0
+        self.converge_time_s: float | None = None
+
+    @property
+    def noise_var(self) -> float:
+        """Residual variance s^2 that scales P: the data's, floored by the sensor noise."""
+        floor2 = self.config.force_noise_std_n ** 2
+        dof = self._n_eff - 3.0
+        if dof <= 1.0:
+            return floor2
+        return max(floor2, self._rss / dof)
+
+    @property
+    def covariance(self) -> np.ndarray:
+        """P_t = s^2 P~ (3x3, theta units squared)."""
+        return self.noise_var * self._p_unit
+
+    @property
+    def trace(self) -> float:
+        """Tr(P_t)."""
+        return float(np.trace(self.covariance))
+
+    @property
+    def converged(self) -> bool:
+        """Tr(P_t) <= T_conf with at least min_samples pairs used."""
+        return self.samples >= self.config.min_samples and self.trace <= self.config.trace_conf
+
+    @property
+    def inoperable(self) -> bool:
+        """Stalled against the capability bound, or theta confidently at its limit."""
+        if self.stalled:
+            return True
+        if not reaches_limit(self.theta, self.theta_max):
+            return False
+        std = np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
+        lower = self.theta - self.config.confidence_z * std
+        return self.converged or bool(np.any(lower >= self.theta_max))
+
+    @property
+    def modelled(self) -> bool:
+        """Theta is trusted: converged, or inoperability proven by a stall."""
+        return self.converged or self.stalled
+
+    def reported_theta(self) -> np.ndarray:
+        """Theta for the pool: non-negative; a stall raises f to at least the force seen."""
+        theta = np.clip(self.theta, 0.0, None)
+        if self.stalled:
+            theta[2] = max(theta[2], self.stall_force_n, self.theta_max[2])
+        return theta
+
+    def cost(self) -> float:
+        """Operational cost D of the current estimate."""
+        return operational_cost(self.reported_theta(), self.theta_max, not self.inoperable)
+
+    def update(self, dx_m: float, dx_dot_m_s: float, force_n: float,
+               stamp_s: float | None = None) -> str:
+        """Feed one interaction pair; return 'used', 'static', 'rejected' or 'stall'."""
+        outcome = self._check_stall(dx_m, dx_dot_m_s, force_n)
+        if abs(dx_dot_m_s) < self.config.velocity_deadband_m_s:
+            self.static += 1
+            return outcome or 'static'
+        phi = np.array([dx_m, dx_dot_m_s, np.sign(dx_dot_m_s)])
+        if not self._gate(phi, force_n):
+            self.rejected += 1
+            return outcome or 'rejected'
+        self._rls_step(phi, force_n)
+        if stamp_s is not None and self.converge_time_s is None and self.converged:
+            self.converge_time_s = stamp_s
+        return outcome or 'used'
+
+    def _check_stall(self, dx_m: float, dx_dot_m_s: float, force_n: float) -> str | None:
+        """Capability bound test; sets `stalled` after stall_samples consecutive violations."""
+        k_max, c_max, f_max = self.theta_max
+        bound = (k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0) + f_max
+                 + self.config.stall_margin_n)
+        if force_n > bound:
+            self._stall_run += 1
+            if self._stall_run >= self.config.stall_samples:
+                self.stalled = True
+                self.stall_force_n = max(self.stall_force_n, force_n)
+                return 'stall'
+        else:
+            self._stall_run = 0
+        return None
+
+    def _gate(self, phi: np.ndarray, y: float) -> bool:
+        """Innovation gate at gate_sigma once warm; reopens after a run of rejections."""
+        cfg = self.config
+        if self.samples < cfg.gate_warmup_samples:
+            return True
+        innovation = y - float(phi @ self.theta)
+        var = self.noise_var * (cfg.forgetting_factor + float(phi @ self._p_unit @ phi))
+        if innovation * innovation <= (cfg.gate_sigma ** 2) * var:
+            self._consecutive_rejections = 0
+            return True
+        self._consecutive_rejections += 1
+        if self._consecutive_rejections > cfg.max_consecutive_rejections:
+            self._consecutive_rejections = 0
+            return True
+        return False
+
+    def _rls_step(self, phi: np.ndarray, y: float) -> None:
+        """Standard covariance-form RLS with forgetting, plus the residual sum of squares."""
+        lam = self.config.forgetting_factor
+        p_phi = self._p_unit @ phi
+        denom = lam + float(phi @ p_phi)
+        gain = p_phi / denom
+        innovation = y - float(phi @ self.theta)
+        self.theta = self.theta + gain * innovation
+        self._p_unit = (self._p_unit - np.outer(gain, p_phi)) / lam
+        self._p_unit = 0.5 * (self._p_unit + self._p_unit.T)
+        # a-posteriori residual = innovation * lam / denom; RSS_t = lam RSS + e_prior e_post
+        self._rss = lam * self._rss + innovation * innovation * lam / denom
+        self._n_eff = lam * self._n_eff + 1.0
+        self.samples += 1

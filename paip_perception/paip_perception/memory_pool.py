@@ -1,0 +1,219 @@
+"""The memory pool (paper IV-C): every object the skin has sensed, kept object-centric.
+
+Proximity has a low spatial resolution, so single rays mean little; accumulated over time
+they outline objects. Each hit joins the object it lies near (within cluster_radius_m of one
+of its points) or starts a new one; a hit that bridges objects nobody has touched yet merges
+them (they were one object seen in parts). Contacts are associated the same way and feed the
+object's interaction tracker and theta estimator. A pushed object moves: its points shift by
+the contact displacement along the push direction, so the pool follows what the arm does.
+
+Walls (within wall_margin_m of the workspace's x limits and beyond its y limits) and the
+shelf (hits below shelf_hit_max_z_m) are structure, not objects, and never enter the pool.
+"""
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from paip_perception.estimator import EstimatorConfig, ThetaEstimator
+from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
+from paip_perception.geometry import convex_hull, polygon_centroid
+from paip_perception.interaction import InteractionConfig, InteractionPair, InteractionTracker
+from paip_perception.workspace import Workspace
+
+UNMODELLED = 0
+ESTIMATING = 1
+MODELLED = 2
+
+
+@dataclass(frozen=True)
+class PoolConfig:
+    """Clustering and bookkeeping of the pool."""
+
+    cluster_radius_m: float = 0.02
+    contact_association_m: float = 0.03
+    point_resolution_m: float = 0.003
+    max_points_per_object: int = 400
+    wall_margin_m: float = 0.006
+    shelf_hit_max_z_m: float = 0.005
+
+
+@dataclass
+class PoolObject:
+    """One object: surface points, theta estimate and state."""
+
+    id: int
+    points: np.ndarray
+    estimator: ThetaEstimator
+    touched: bool = False
+    modelled_latched: bool = False
+    first_seen_s: float = 0.0
+    last_seen_s: float = 0.0
+    contact_count: int = 0
+    displacement: np.ndarray = field(default_factory=lambda: np.zeros(2))
+
+    @property
+    def state(self) -> int:
+        """UNMODELLED (never touched), ESTIMATING, or MODELLED (latched once reached)."""
+        if self.estimator.modelled:
+            self.modelled_latched = True
+        if self.modelled_latched:
+            return MODELLED
+        return ESTIMATING if self.touched else UNMODELLED
+
+    def footprint(self) -> np.ndarray:
+        """Convex hull of the surface points, counter-clockwise (M, 2)."""
+        return convex_hull(self.points)
+
+    def centroid(self) -> np.ndarray:
+        """Area centroid of the footprint."""
+        return polygon_centroid(self.footprint())
+
+
+class MemoryPool:
+    """Object-centric store of proximity hits, contacts and theta estimates."""
+
+    def __init__(self, workspace: Workspace, config: PoolConfig | None = None,
+                 estimator_config: EstimatorConfig | None = None,
+                 interaction_config: InteractionConfig | None = None) -> None:
+        self.workspace = workspace
+        self.config = config or PoolConfig()
+        self.estimator_config = estimator_config or EstimatorConfig()
+        self.tracker = InteractionTracker(interaction_config)
+        self.objects: dict[int, PoolObject] = {}
+        self._next_id = 1
+
+    def reset(self) -> None:
+        """Empty the pool; ids start again from 1."""
+        self.objects.clear()
+        self.tracker.reset()
+        self._next_id = 1
+
+    # ----------------------------------------------------------------- proximity
+    def object_points(self, xy: np.ndarray) -> np.ndarray:
+        """Mask of hit points (N, 2) that may belong to objects (not walls)."""
+        m = self.config.wall_margin_m
+        ws = self.workspace
+        return ((xy[:, 0] > ws.min_x_m + m) & (xy[:, 0] < ws.max_x_m - m)
+                & (xy[:, 1] >= ws.min_y_m) & (xy[:, 1] < ws.max_y_m - m))
+
+    def add_proximity(self, scan: ProximityScan) -> Counter:
+        """Cluster the scan's object hits into the pool; return counts of what happened."""
+        stats: Counter = Counter()
+        pts = scan.hit_points
+        if len(pts) == 0:
+            return stats
+        keep = (pts[:, 2] > self.config.shelf_hit_max_z_m) & self.object_points(pts[:, :2])
+        stats['structure_hits'] += int((~keep).sum())
+        for xy in pts[keep, :2]:
+            self._add_hit(xy, scan.stamp_s)
+            stats['object_hits'] += 1
+        return stats
+
+    def _near(self, xy: np.ndarray, radius_m: float) -> list[tuple[float, int]]:
+        """(distance, id) of objects with a point within radius_m of xy, nearest first."""
+        found = []
+        for obj in self.objects.values():
+            d = float(np.min(np.linalg.norm(obj.points - xy, axis=1)))
+            if d <= radius_m:
+                found.append((d, obj.id))
+        return sorted(found)
+
+    def _add_hit(self, xy: np.ndarray, stamp_s: float) -> None:
+        near = self._near(xy, self.config.cluster_radius_m)
+        if not near:
+            self._create(xy, stamp_s)
+            return
+        target = self._merge([oid for _, oid in near])
+        self._add_point(target, xy, stamp_s)
+
+    def _create(self, xy: np.ndarray, stamp_s: float) -> PoolObject:
+        obj = PoolObject(self._next_id, np.asarray(xy, float).reshape(1, 2),
+                         ThetaEstimator(self.estimator_config), first_seen_s=stamp_s,
+                         last_seen_s=stamp_s)
+        self.objects[obj.id] = obj
+        self._next_id += 1
+        return obj
+
+    def _merge(self, ids: list[int]) -> PoolObject:
+        """Merge untouched objects among ids into the best one; return the one kept."""
+        objs = [self.objects[i] for i in ids]
+        keep = max(objs, key=lambda o: (o.estimator.samples, o.touched, -o.id))
+        for other in objs:
+            if other is keep or other.touched:
+                continue
+            keep.points = np.vstack([keep.points, other.points])
+            keep.first_seen_s = min(keep.first_seen_s, other.first_seen_s)
+            self.tracker.forget(other.id)
+            del self.objects[other.id]
+        return keep
+
+    def _add_point(self, obj: PoolObject, xy: np.ndarray, stamp_s: float) -> None:
+        """Add a point unless one lies within point_resolution_m; cap the count (oldest go)."""
+        obj.last_seen_s = stamp_s
+        if np.min(np.linalg.norm(obj.points - xy, axis=1)) < self.config.point_resolution_m:
+            return
+        obj.points = np.vstack([obj.points, xy])
+        cap = self.config.max_points_per_object
+        if len(obj.points) > cap:
+            obj.points = obj.points[-cap:]
+
+    # ----------------------------------------------------------------- contact
+    def add_contacts(self, frame: TactileFrame, ee: EeState | None,
+                     ) -> list[tuple[int, InteractionPair | None, str]]:
+        """Associate the frame's contacts with objects and update their estimates.
+
+        Returns (object id, pair, estimator outcome) per object in contact. Objects touched
+        before but not in this frame lose contact (their next touch is a new onset).
+        """
+        groups: dict[int, list[ContactReading]] = {}
+        for contact in frame.contacts:
+            if contact.point[2] < -0.01:
+                continue
+            obj = self._object_for_contact(contact.point[:2], frame.stamp_s)
+            groups.setdefault(obj.id, []).append(contact)
+        for obj in self.objects.values():
+            if obj.id not in groups:
+                self.tracker.lose_contact(obj.id)
+        results = []
+        if ee is None:
+            return results
+        for oid, contacts in groups.items():
+            obj = self.objects[oid]
+            obj.touched = True
+            obj.contact_count += 1
+            obj.last_seen_s = frame.stamp_s
+            pair, step_m = self.tracker.step(oid, contacts, ee, frame.stamp_s)
+            direction = self.tracker.direction(oid)
+            if step_m != 0.0 and direction is not None:
+                shift = step_m * direction
+                obj.points = obj.points + shift
+                obj.displacement = obj.displacement + shift
+            if pair is None:
+                results.append((oid, None, 'transient'))
+                continue
+            self._add_point(obj, pair.contact_xy, frame.stamp_s)
+            outcome = obj.estimator.update(pair.dx_m, pair.dx_dot_m_s, pair.force_n,
+                                           frame.stamp_s)
+            results.append((oid, pair, outcome))
+        return results
+
+    def _object_for_contact(self, xy: np.ndarray, stamp_s: float) -> PoolObject:
+        """The object the contact touches: the nearest one within reach, else a new one."""
+        near = self._near(xy, self.config.contact_association_m)
+        if near:
+            return self.objects[near[0][1]]
+        return self._create(xy, stamp_s)
+
+    # ----------------------------------------------------------------- views
+    def all_points(self) -> np.ndarray:
+        """Every object's points stacked (N, 2)."""
+        if not self.objects:
+            return np.zeros((0, 2))
+        return np.vstack([o.points for o in self.objects.values()])
+
+    def sorted_objects(self) -> list[PoolObject]:
+        """Objects by id."""
+        return [self.objects[i] for i in sorted(self.objects)]

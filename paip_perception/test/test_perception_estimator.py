@@ -1,0 +1,108 @@
+"""The theta estimator on synthetic pushes with known theta and stated noise.
+
+Noise in every case unless said otherwise: force 0.2 N, speed 1 mm/s, displacement 0.2 mm
+(standard deviations, Gaussian), 240 Hz, 3 s push at 0.02 +- 0.015 m/s. At that excitation
+c is known to about +-0.8 N s/m, so the cases keep c >= 15 N s/m for a 10 % bound.
+"""
+import numpy as np
+import pytest
+
+from paip_perception.estimator import EstimatorConfig, ThetaEstimator
+from paip_perception.synthetic import PushProfile, fixed_object_push, synthetic_push
+
+THETAS = [(120.0, 15.0, 3.0), (20.0, 20.0, 0.5), (350.0, 100.0, 15.0), (50.0, 300.0, 8.0),
+          (200.0, 40.0, 1.0)]
+
+
+def run(est: ThetaEstimator, data) -> list[str]:
+    return [est.update(x, v, f, t) for t, x, v, f in zip(*data)]
+
+
+@pytest.mark.parametrize('theta', THETAS)
+def test_recovers_theta_within_10_percent_and_converges(theta):
+    est = ThetaEstimator()
+    run(est, synthetic_push(np.array(theta), PushProfile(), np.random.default_rng(1)))
+    np.testing.assert_allclose(est.theta, theta, rtol=0.10)
+    assert est.converged and est.trace <= est.config.trace_conf
+    assert est.converge_time_s is not None and est.converge_time_s < 3.0
+    assert not est.inoperable and est.modelled
+    assert 0.0 <= est.cost() < 1.0
+
+
+def test_not_converged_before_enough_data():
+    est = ThetaEstimator()
+    t, x, v, f = synthetic_push(np.array([120.0, 15.0, 3.0]), PushProfile(),
+                                np.random.default_rng(2))
+    run(est, (t[:20], x[:20], v[:20], f[:20]))
+    assert not est.converged and est.trace > est.config.trace_conf
+
+
+def test_constant_speed_push_does_not_claim_convergence_on_c_and_f():
+    """c v and f sign(v) are collinear at constant speed: the trace must stay large."""
+    est = ThetaEstimator()
+    profile = PushProfile(speed_swing_m_s=0.0, speed_noise_m_s=0.0)
+    run(est, synthetic_push(np.array([120.0, 15.0, 3.0]), profile, np.random.default_rng(3)))
+    assert not est.converged
+
+
+def test_outlier_spikes_are_gated():
+    """5 % of samples carry +15 N spikes (contact chatter): still within 10 %."""
+    rng = np.random.default_rng(4)
+    t, x, v, f = synthetic_push(np.array([120.0, 15.0, 3.0]), PushProfile(), rng)
+    spikes = rng.random(len(f)) < 0.05
+    spikes[:40] = False   # the gate needs a warm estimate; early spikes are a separate case
+    f = f + 15.0 * spikes
+    est = ThetaEstimator()
+    run(est, (t, x, v, f))
+    np.testing.assert_allclose(est.theta, [120.0, 15.0, 3.0], rtol=0.10)
+    assert est.rejected >= int(0.8 * spikes.sum())
+    plain = ThetaEstimator(EstimatorConfig(gate_sigma=1e9))
+    run(plain, (t, x, v, f))
+    assert abs(plain.theta[2] - 3.0) > abs(est.theta[2] - 3.0)
+
+
+def test_static_samples_are_not_used():
+    est = ThetaEstimator()
+    for i in range(100):
+        assert est.update(0.01, 0.0, 5.0, i / 240) == 'static'
+    assert est.samples == 0 and not est.inoperable
+
+
+def test_fixed_object_flagged_inoperable_before_the_force_limit():
+    """Force ramps at 40 N/s against an immovable object; the arm's limit would be 30 N."""
+    est = ThetaEstimator()
+    t, x, v, f = fixed_object_push(240.0, 40.0, 1.0, np.random.default_rng(5))
+    flagged_at = None
+    for ti, xi, vi, fi in zip(t, x, v, f):
+        if est.update(xi, vi, fi, ti) == 'stall':
+            flagged_at = fi
+            break
+    assert flagged_at is not None and flagged_at < 23.0
+    assert est.inoperable and est.modelled and est.cost() == 1.0
+    assert est.reported_theta()[2] >= est.config.theta_max[2]
+
+
+def test_heavy_but_operable_object_is_not_flagged_while_breaking_away():
+    """Static friction 18 N < f_max: the force rises to 18 N at rest, then the object slides."""
+    rng = np.random.default_rng(6)
+    est = ThetaEstimator()
+    ramp = np.linspace(0, 18.0, 120)
+    for i, fi in enumerate(ramp):
+        est.update(rng.normal(0, 2e-4), rng.normal(0, 1e-3), fi + rng.normal(0, 0.2), i / 240)
+    run(est, synthetic_push(np.array([100.0, 20.0, 18.0]), PushProfile(), rng))
+    assert not est.stalled and not est.inoperable
+    np.testing.assert_allclose(est.theta, [100.0, 20.0, 18.0], rtol=0.10)
+
+
+@pytest.mark.parametrize('theta', [(150.0, 30.0, 25.0), (450.0, 20.0, 5.0)])
+def test_theta_beyond_limit_is_inoperable(theta):
+    est = ThetaEstimator()
+    run(est, synthetic_push(np.array(theta), PushProfile(), np.random.default_rng(7)))
+    assert est.inoperable and est.cost() == 1.0
+
+
+def test_reset_forgets():
+    est = ThetaEstimator()
+    run(est, synthetic_push(np.array([120.0, 15.0, 3.0]), PushProfile(), np.random.default_rng(8)))
+    est.reset()
+    assert est.samples == 0 and not est.converged and np.all(est.theta == 0)
