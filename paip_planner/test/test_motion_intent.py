@@ -1,0 +1,78 @@
+"""Motion intention: perceive unmodelled objects on the path, then return to the task."""
+import numpy as np
+
+from paip_planner.motion_intent import (
+    ESTIMATING, MODELLED, MOTION, PERCEPTION, UNMODELLED, UNREACHABLE, MotionIntention,
+    PoolObject, point_in_polygon, polyline_polygon_distance)
+
+TARGET = np.array([0.8, 0.5])
+PATH = np.array([[0.35, 0.10], [0.8, 0.5]])
+
+
+def box(cx: float, cy: float, half: float = 0.02) -> np.ndarray:
+    return np.array([[cx - half, cy - half], [cx + half, cy - half],
+                     [cx + half, cy + half], [cx - half, cy + half]])
+
+
+def obj(oid, state, cx, cy, trace=1.0, operable=True):
+    return PoolObject(oid, state, np.array([cx, cy]), box(cx, cy), trace, operable)
+
+
+def on_path_point(f: float) -> tuple[float, float]:
+    p = PATH[0] + f * (PATH[1] - PATH[0])
+    return float(p[0]), float(p[1])
+
+
+def test_geometry_helpers():
+    square = box(0.5, 0.5)
+    assert point_in_polygon(np.array([0.5, 0.5]), square)
+    assert not point_in_polygon(np.array([0.6, 0.5]), square)
+    crossing = np.array([[0.4, 0.5], [0.6, 0.5]])
+    assert polyline_polygon_distance(crossing, square) == 0.0
+    assert abs(polyline_polygon_distance(np.array([[0.4, 0.6], [0.6, 0.6]]), square)
+               - 0.08) < 1e-9
+
+
+def test_no_objects_heads_for_task():
+    intent = MotionIntention(t_conf=0.5).update(TARGET, PATH, [])
+    assert intent.mode == MOTION and np.allclose(intent.target, TARGET)
+
+
+def test_unmodelled_on_path_is_perceived_until_modelled_then_task_again():
+    mi = MotionIntention(t_conf=0.5)
+    cx, cy = on_path_point(0.5)
+    pool = [obj(7, UNMODELLED, cx, cy), obj(8, UNMODELLED, 0.35, 0.55)]  # 8 is off the path
+    intent = mi.update(TARGET, PATH, pool)
+    assert intent.mode == PERCEPTION and intent.object_id == 7
+    assert np.allclose(intent.target, [cx, cy])
+    # while estimating (trace above T_conf) it stays, even if the path moved away from it
+    pool[0] = obj(7, ESTIMATING, cx, cy, trace=2.0)
+    assert mi.update(TARGET, np.array([[0.35, 0.1], [0.35, 0.3]]), pool).object_id == 7
+    # Tr(P) <= T_conf counts as modelled even before the pool flips the state
+    pool[0] = obj(7, ESTIMATING, cx, cy, trace=0.4)
+    assert mi.update(TARGET, PATH, pool).mode == MOTION
+    pool[0] = obj(7, MODELLED, cx, cy, trace=0.1)
+    intent = mi.update(TARGET, PATH, pool)
+    assert intent.mode == MOTION and np.allclose(intent.target, TARGET)
+
+
+def test_nearest_unmodelled_object_on_path_first():
+    a, b = on_path_point(0.8), on_path_point(0.2)
+    pool = [obj(1, UNMODELLED, *a), obj(2, UNMODELLED, *b)]
+    assert MotionIntention(0.5).update(TARGET, PATH, pool, ee_xy=PATH[0]).object_id == 2
+
+
+def test_target_in_inoperable_object_is_unreachable_in_operable_reachable():
+    pool = [obj(3, MODELLED, *TARGET, trace=0.1, operable=False)]
+    intent = MotionIntention(0.5).update(TARGET, PATH, pool)
+    assert intent.mode == UNREACHABLE and '3' in intent.reason
+    pool = [obj(3, MODELLED, *TARGET, trace=0.1, operable=True)]
+    intent = MotionIntention(0.5).update(TARGET, PATH, pool)
+    assert intent.mode == MOTION and 'push' in intent.reason
+
+
+def test_planner_proof_of_unreachability():
+    intent = MotionIntention(0.5).update(TARGET, PATH, [])
+    verdict = MotionIntention.planner_verdict(intent, 'no path: start and goal are not connected')
+    assert verdict.mode == UNREACHABLE
+    assert MotionIntention.planner_verdict(intent, 'no exact solution within 0.01 s').mode == MOTION
