@@ -38,7 +38,7 @@ class GridTopoNetConfig:
         return f'{self.c_init}-{self.c_bot}'
 
     @classmethod
-    def parse(cls, label: str) -> 'GridTopoNetConfig':
+    def parse(cls, label: str) -> GridTopoNetConfig:
         """Parse '8-32' into GridTopoNetConfig(8, 32)."""
         c_init, c_bot = (int(part) for part in label.split('-'))
         return cls(c_init, c_bot)

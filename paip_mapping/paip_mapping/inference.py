@@ -38,8 +38,9 @@ def default_weights(config: str = '8-32') -> Path:
 
 
 def save_weights(model: GridTopoNet, path: Path, record: dict) -> None:
-    """Write the state_dict (floats stored as float16: half the size, no measurable loss) and
-    the JSON record of how the weights were made beside it (same name, .json).
+    """Write the state_dict and, beside it (same name, .json), the record of how it was made.
+
+    Floats are stored as float16: half the size, no measurable loss.
     """
     state = {k: (v.half() if v.is_floating_point() else v) for k, v in model.state_dict().items()}
     path.parent.mkdir(parents=True, exist_ok=True)

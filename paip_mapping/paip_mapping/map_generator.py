@@ -104,8 +104,11 @@ def random_outline(rng: np.random.Generator, shape: str) -> np.ndarray:
 def random_complete_map(rng: np.random.Generator, size: int = GRID_SIZE,
                         objects: tuple[int, int] = (1, 15), gap_cells: int = 1,
                         tries: int = 40) -> np.ndarray:
-    """Labels (size, size) int16 of 1..n non-overlapping objects (an object that finds no free
-    place in `tries` draws is dropped, so crowded maps may hold fewer than drawn)."""
+    """Labels (size, size) int16 of 1..n non-overlapping objects.
+
+    An object that finds no free place in `tries` draws is dropped, so crowded maps may hold
+    fewer objects than drawn.
+    """
     labels = np.zeros((size, size), dtype=np.int16)
     wanted = int(rng.integers(objects[0], objects[1] + 1))
     placed = 0
@@ -130,7 +133,8 @@ def _place(outline: np.ndarray, centre: np.ndarray, size: int, gap_cells: int
     """Rasterise an outline at centre inside its bounding window (clipped to the grid).
 
     Returns the window's corner, the object mask and the mask grown by the gap, or None when the
-    object covers no cell centre. Only the window is rasterised: placement stays cheap."""
+    object covers no cell centre. Only the window is rasterised: placement stays cheap.
+    """
     vertices = outline + centre
     r0 = max(int(np.floor(vertices[:, 0].min())) - gap_cells, 0)
     c0 = max(int(np.floor(vertices[:, 1].min())) - gap_cells, 0)
