@@ -13,6 +13,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
+        ('share/ament_index/resource_index/paip_verbs', ['resource/paip_verbs/' + PACKAGE]),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -23,6 +25,10 @@ setup(
     entry_points={
         'console_scripts': [
             'paip = paip_bringup.cli:main',
+            'episode_supervisor = paip_bringup.episode_supervisor_node:main',
+            'run_graph = paip_bringup.run_graph:main',
+            'demo = paip_bringup.demo:main',
+            'experiment = paip_bringup.experiments:main',
         ],
     },
 )

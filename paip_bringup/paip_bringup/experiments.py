@@ -1,0 +1,145 @@
+"""``paip experiment``: the paper's closed-loop experiments E3, E4 and E5 (section V).
+
+Each episode is one run of the whole graph, as separate processes, in its own ROS_DOMAIN_ID
+(reserved through domain_coordinator), so that ``--workers`` episodes run side by side without
+cross-talk. Scenario seeds are ``--seed`` + episode index, so a condition's episodes are the
+same scenarios for every planner. Results: DIR/episodes.jsonl (one line per episode), and per
+condition a markdown table (DIR/summary.md) and a bar plot (DIR/success.png).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+import threading
+from collections import defaultdict
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import dataclass
+
+from domain_coordinator import domain_id as reserve_domain_id
+from tqdm import tqdm
+
+from paip_bringup.demo import fig8_scenario_file
+from paip_bringup.run_graph import add_episode_arguments, run_episode
+from paip_bringup.testing import graph_environment
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One column of a figure: a name and the bridge's scenario parameters."""
+
+    name: str
+    scenario: dict
+
+
+def conditions(experiment: str) -> list[Condition]:
+    """The conditions of E3 (Fig. 5), E4 (Fig. 7) and E5 (Fig. 8)."""
+    if experiment == 'e3':
+        return [Condition(f'objects_{n}', {'object_count': n, 'fixed_probability': 0.0,
+                                           'target_count': 1}) for n in range(6, 16)]
+    if experiment == 'e4':
+        return ([Condition(f'objects_{n}', {'object_count': n, 'fixed_probability': 0.1,
+                                            'target_count': 1}) for n in range(1, 7)]
+                + [Condition(f'fixed_{p:.1f}', {'object_count': 3, 'fixed_probability': p,
+                                                'target_count': 1})
+                   for p in (0.0, 0.1, 0.2, 0.3)]
+                + [Condition('targets_3', {'object_count': 3, 'fixed_probability': 0.1,
+                                           'target_count': 3})])
+    if experiment == 'e5':
+        return [Condition('fig8_cabinet', {'scenario_file': str(fig8_scenario_file())})]
+    raise ValueError(f"unknown experiment '{experiment}' (e3, e4 or e5)")
+
+
+def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
+                 summary: dict) -> dict:
+    """The JSON line of one episode."""
+    return {'experiment': experiment, 'condition': condition.name, 'planner': planner,
+            'seed': seed, 'success': summary['success'],
+            'catastrophic': summary['catastrophic'], 'outcome': summary['outcome'],
+            'sim_time_s': summary['sim_time_s'], 'wall_time_s': summary['wall_time_s'],
+            'replan_hz': summary['replan_hz']}
+
+
+def summary_table(lines: list[dict]) -> str:
+    """Markdown: success rate, catastrophes, times and replan rate per condition."""
+    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for line in lines:
+        groups[(line['condition'], line['planner'])].append(line)
+    rows = ['| condition | planner | episodes | success | catastrophic | sim time (s, mean) '
+            '| replan (Hz, mean) |', '|---|---|---|---|---|---|---|']
+    for (condition, planner), group in groups.items():
+        n = len(group)
+        rows.append(
+            f'| {condition} | {planner} | {n} | {sum(g["success"] for g in group) / n:.1%} | '
+            f'{sum(g["catastrophic"] for g in group)} | '
+            f'{sum(g["sim_time_s"] for g in group) / n:.1f} | '
+            f'{sum(g["replan_hz"] for g in group) / n:.1f} |')
+    return '\n'.join(rows) + '\n'
+
+
+def save_plot(lines: list[dict], path: pathlib.Path) -> None:
+    """Success rate per condition, one bar per condition."""
+    import matplotlib
+
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    groups: dict[str, list[bool]] = defaultdict(list)
+    for line in lines:
+        groups[line['condition']].append(line['success'])
+    names = list(groups)
+    fig, ax = plt.subplots(figsize=(max(4, len(names) * 0.7), 3.5))
+    ax.bar(names, [100 * sum(v) / len(v) for v in groups.values()], color='tab:green')
+    ax.set_ylabel('success (%)')
+    ax.set_ylim(0, 100)
+    ax.tick_params(axis='x', rotation=45)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run an experiment and write its episodes, table and plot."""
+    parser = argparse.ArgumentParser(prog='paip experiment', description=__doc__.splitlines()[0])
+    parser.add_argument('experiment', choices=('e3', 'e4', 'e5'))
+    add_episode_arguments(parser)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--episodes', type=int, default=10, help='episodes per condition')
+    parser.add_argument('--workers', type=int, default=2)
+    parser.add_argument('--condition', action='append', help='run only these conditions')
+    parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/experiment'))
+    args = parser.parse_args(argv)
+    selected = [c for c in conditions(args.experiment)
+                if not args.condition or c.name in args.condition]
+    jobs = [(c, args.seed + i) for c in selected for i in range(args.episodes)]
+    args.out.mkdir(parents=True, exist_ok=True)
+    lines: list[dict] = []
+    lock = threading.Lock()
+
+    def run(condition: Condition, seed: int) -> dict:
+        with reserve_domain_id() as domain:
+            out = args.out / 'episodes' / f'{condition.name}-seed{seed}'
+            env = dict(os.environ, **graph_environment(domain, out / 'ros_log'))
+            summary = run_episode(args, out, record=False,
+                                  scenario={**condition.scenario, 'seed': seed}, env=env)
+        return episode_line(args.experiment, condition, args.planner, seed, summary)
+
+    with open(args.out / 'episodes.jsonl', 'w') as jsonl, \
+            ThreadPoolExecutor(max_workers=args.workers) as pool:
+        futures = [pool.submit(run, c, s) for c, s in jobs]
+        for future in tqdm(as_completed(futures), total=len(futures), desc=args.experiment):
+            line = future.result()
+            with lock:
+                lines.append(line)
+                jsonl.write(json.dumps(line) + '\n')
+                jsonl.flush()
+    (args.out / 'summary.md').write_text(summary_table(lines))
+    save_plot(lines, args.out / 'success.png')
+    print(summary_table(lines))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,161 @@
+"""The whole PaiP graph: which nodes make the closed loop, and two ways to run them.
+
+``separate processes`` is how a user runs the loop with ``ros2 run``: each node from its
+installed executable, all reading one parameter file. ``composed`` puts the same node classes in
+one process on one executor, for tests and quick runs. The episode supervisor ends the run: when
+it exits (or shuts the composed process down), the runner stops everything else with Ctrl-C.
+"""
+from __future__ import annotations
+
+import importlib
+import os
+import pathlib
+import signal
+import subprocess
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import yaml
+from ament_index_python.packages import get_package_share_directory
+
+
+@dataclass(frozen=True)
+class GraphNode:
+    """One node of the loop: where its executable is, and its class for composition."""
+
+    package: str
+    executable: str
+    node_class: str  # 'module:Class', constructible with no arguments
+
+    @property
+    def name(self) -> str:
+        """Node name = executable name in this project."""
+        return self.executable
+
+
+PAIP_PLANNER = GraphNode('paip_planner', 'interactive_planner',
+                         'paip_planner.planner_node:InteractivePlannerNode')
+BASELINE_PLANNER = GraphNode('paip_bringup', 'baseline_planner',
+                             'paip_bringup.baselines.baseline_planner_node:BaselinePlannerNode')
+LOOP = (
+    GraphNode('paip_sim_bridge', 'sim_bridge', 'paip_sim_bridge.sim_bridge_node:SimBridgeNode'),
+    GraphNode('paip_perception', 'tactile_estimator',
+              'paip_perception.tactile_estimator_node:TactileEstimatorNode'),
+    GraphNode('paip_mapping', 'cost_map', 'paip_mapping.cost_map_node:CostMapNode'),
+    PAIP_PLANNER,
+    GraphNode('paip_control', 'impedance_controller',
+              'paip_control.impedance_controller_node:ImpedanceControllerNode'),
+    GraphNode('paip_bringup', 'episode_supervisor',
+              'paip_bringup.episode_supervisor_node:EpisodeSupervisor'),
+)
+PLANNERS = ('paip', 'model', 'simulation')
+
+
+def graph_nodes(planner: str = 'paip') -> tuple[GraphNode, ...]:
+    """The loop with the chosen planner: PaiP's, or a baseline of Fig. 7."""
+    if planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {PLANNERS}, not '{planner}'")
+    if planner == 'paip':
+        return LOOP
+    return tuple(BASELINE_PLANNER if n is PAIP_PLANNER else n for n in LOOP)
+
+
+def default_params_file() -> pathlib.Path:
+    """The whole graph's parameters, installed with paip_bringup."""
+    share = pathlib.Path(get_package_share_directory('paip_bringup'))
+    return share / 'config' / 'paip_bringup.yaml'
+
+
+def write_overrides(path: pathlib.Path, overrides: dict[str, dict]) -> pathlib.Path:
+    """A params file with per-node overrides ({node: {param: value}}; '/**' for all)."""
+    path.write_text(yaml.safe_dump(
+        {node: {'ros__parameters': params} for node, params in overrides.items()}))
+    return path
+
+
+def ros_args(params_files: Sequence[pathlib.Path]) -> list[str]:
+    """``--ros-args --params-file ...`` for every file, later files overriding earlier ones."""
+    args = ['--ros-args']
+    for path in params_files:
+        args += ['--params-file', str(path)]
+    return args
+
+
+def run_separate(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path],
+                 log_dir: pathlib.Path, env: dict[str, str] | None = None,
+                 wall_timeout_s: float = 3600.0) -> int:
+    """Start each node as its own process; wait for the supervisor; stop the rest (Ctrl-C)."""
+    from paip_bringup.testing import executable_path
+
+    log_dir.mkdir(parents=True, exist_ok=True)
+    processes: dict[str, subprocess.Popen] = {}
+    logs = []
+    try:
+        for node in nodes:
+            log = open(log_dir / f'{node.name}.log', 'wb')
+            logs.append(log)
+            command = [str(executable_path(node.package, node.executable)),
+                       *ros_args(params_files)]
+            processes[node.name] = subprocess.Popen(
+                command, env=env, stdout=log, stderr=subprocess.STDOUT,
+                stdin=subprocess.DEVNULL, start_new_session=True)
+        return _wait_for_supervisor(processes, wall_timeout_s)
+    finally:
+        for process in processes.values():
+            _stop(process)
+        for log in logs:
+            log.close()
+
+
+def _wait_for_supervisor(processes: dict[str, subprocess.Popen], timeout_s: float) -> int:
+    deadline = time.monotonic() + timeout_s
+    supervisor = processes['episode_supervisor']
+    while time.monotonic() < deadline:
+        code = supervisor.poll()
+        if code is not None:
+            return code
+        crashed = [n for n, p in processes.items() if p.poll() not in (None, 0)]
+        if crashed:
+            raise RuntimeError(f'node(s) {", ".join(crashed)} exited early; see their logs')
+        time.sleep(0.2)  # polling a child process, not waiting for the graph
+    raise TimeoutError(f'the episode did not end within {timeout_s} s wall time')
+
+
+def _stop(process: subprocess.Popen, timeout_s: float = 10.0) -> None:
+    if process.poll() is not None:
+        return
+    os.killpg(process.pid, signal.SIGINT)
+    try:
+        process.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+
+
+def run_composed(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path]) -> int:
+    """Run every node in this process on one multi-threaded executor until the episode ends."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+
+    rclpy.init(args=['paip_graph', *ros_args(params_files)])
+    instances = []
+    try:
+        executor = MultiThreadedExecutor(num_threads=len(nodes) + 2)
+        for node in nodes:
+            module_name, class_name = node.node_class.split(':')
+            cls = getattr(importlib.import_module(module_name), class_name)
+            instance = cls()
+            instances.append(instance)
+            executor.add_node(instance)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for instance in reversed(instances):
+            close = getattr(instance, 'close', None)
+            if callable(close):
+                close()
+            instance.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,108 @@
+"""``paip graph``: run one episode of the closed loop, as separate processes or composed.
+
+Every node reads the one graph parameter file (paip_bringup/config/paip_bringup.yaml); the
+command-line options only add overrides on top of it (scenario, planner, budget, output), which
+are written into a second parameter file beside the results so that the run can be repeated.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+from collections.abc import Sequence
+
+from paip_bringup.graph import (
+    PLANNERS,
+    default_params_file,
+    graph_nodes,
+    run_composed,
+    run_separate,
+    write_overrides,
+)
+
+SCENARIO_FLAGS = (('seed', int), ('object_count', int), ('fixed_probability', float),
+                  ('target_count', int), ('fill_ratio', float))
+
+
+def add_episode_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options shared by ``paip graph``, ``paip demo`` and ``paip experiment``."""
+    parser.add_argument('--planner', choices=PLANNERS, default='paip',
+                        help='PaiP, or a baseline of Fig. 7 (model-based APF, simulation-based)')
+    parser.add_argument('--params-file', type=pathlib.Path, default=None,
+                        help='graph parameters (default: the installed paip_bringup.yaml)')
+    parser.add_argument('--budget', type=float, default=None, help='sim-time budget, s')
+    parser.add_argument('--real-time-factor', type=float, default=None,
+                        help='bridge pacing: 1 = real time (reported results), 0 = lockstep')
+    parser.add_argument('--gui', action='store_true', help="show PyBullet's window")
+
+
+def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,
+                      scenario: dict | None = None) -> dict[str, dict]:
+    """Per-node parameter overrides for one episode."""
+    supervisor = {'result_file': str(out / 'episode.json')}
+    if record:
+        supervisor['bag_path'] = str(out / 'bag')
+    if args.budget is not None:
+        supervisor['episode_budget_s'] = float(args.budget)
+    bridge = dict(scenario or {})
+    if args.gui:
+        bridge['gui'] = True
+    if args.real_time_factor is not None:
+        bridge['real_time_factor'] = float(args.real_time_factor)
+    overrides = {'episode_supervisor': supervisor}
+    if bridge:
+        overrides['sim_bridge'] = bridge
+    return overrides
+
+
+def run_episode(args: argparse.Namespace, out: pathlib.Path, record: bool,
+                scenario: dict | None = None, composed: bool = False,
+                env: dict[str, str] | None = None) -> dict:
+    """Run one episode into ``out``; return its summary (episode.json)."""
+    out.mkdir(parents=True, exist_ok=True)
+    overrides = write_overrides(out / 'overrides.yaml',
+                                episode_overrides(args, out, record, scenario))
+    params_files: Sequence[pathlib.Path] = (args.params_file or default_params_file(), overrides)
+    nodes = graph_nodes(args.planner)
+    if composed:
+        run_composed(nodes, params_files)
+    else:
+        run_separate(nodes, params_files, out / 'logs', env=env)
+    result = out / 'episode.json'
+    if not result.exists():
+        raise RuntimeError(f'the episode wrote no result; see {out / "logs"}')
+    return json.loads(result.read_text())
+
+
+def scenario_from_args(args: argparse.Namespace) -> dict:
+    """Bridge scenario parameters given on the command line."""
+    scenario = {name: kind(getattr(args, name)) for name, kind in SCENARIO_FLAGS
+                if getattr(args, name) is not None}
+    if args.scenario_file:
+        scenario['scenario_file'] = str(pathlib.Path(args.scenario_file).resolve())
+    return scenario
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``paip graph`` / ``run_graph``."""
+    parser = argparse.ArgumentParser(prog='paip graph', description=__doc__.splitlines()[0])
+    add_episode_arguments(parser)
+    parser.add_argument('--composed', action='store_true',
+                        help='all nodes in this process on one executor')
+    parser.add_argument('--record', action='store_true', help='record a rosbag2 bag (mcap)')
+    parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/graph'))
+    parser.add_argument('--scenario-file', help='a scenario YAML/JSON for the bridge')
+    for name, kind in SCENARIO_FLAGS:
+        parser.add_argument('--' + name.replace('_', '-'), dest=name, type=kind)
+    args = parser.parse_args(argv)
+    summary = run_episode(args, args.out, args.record, scenario_from_args(args),
+                          composed=args.composed, env=dict(os.environ))
+    print(json.dumps({k: summary[k] for k in ('outcome', 'success', 'catastrophic',
+                                               'sim_time_s', 'replan_hz')}))
+    return 0 if summary['success'] else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
