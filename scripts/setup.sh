@@ -47,9 +47,14 @@ setup_venv() {
     log "creating venv at $VENV"
     "$PYTHON" -m venv "$VENV"
   fi
-  log "installing pinned requirements (first time: about two minutes)"
-  "$VENV/bin/python" -m pip install --quiet --upgrade pip
-  "$VENV/bin/python" -m pip install --quiet -r requirements.txt
+  log "installing pinned requirements (first time: about two minutes; log/paip-pip-install.txt)"
+  if ! { "$VENV/bin/python" -m pip install --upgrade pip \
+         && "$VENV/bin/python" -m pip install -r requirements.txt; } \
+       > "$ROOT/log/paip-pip-install.txt" 2>&1; then
+    tail -n 40 "$ROOT/log/paip-pip-install.txt"
+    log "pip install failed; the whole output is in log/paip-pip-install.txt"
+    exit 1
+  fi
   "$VENV/bin/python" scripts/fix_wheel_cmake.py "$VENV"
   echo "$want" > "$stamp"
 }

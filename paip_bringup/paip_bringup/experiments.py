@@ -122,8 +122,13 @@ def main(argv: list[str] | None = None) -> int:
         with reserve_domain_id() as domain:
             out = args.out / 'episodes' / f'{condition.name}-seed{seed}'
             env = dict(os.environ, **graph_environment(domain, out / 'ros_log'))
-            summary = run_episode(args, out, record=False,
-                                  scenario={**condition.scenario, 'seed': seed}, env=env)
+            try:
+                summary = run_episode(args, out, record=False,
+                                      scenario={**condition.scenario, 'seed': seed}, env=env)
+            except (RuntimeError, TimeoutError) as error:
+                # A crashed or hung episode counts as a failure and says why; the run goes on.
+                summary = {'success': False, 'catastrophic': False, 'outcome': f'error: {error}',
+                           'sim_time_s': 0.0, 'wall_time_s': 0.0, 'replan_hz': 0.0}
         return episode_line(args.experiment, condition, args.planner, seed, summary)
 
     with open(args.out / 'episodes.jsonl', 'w') as jsonl, \
