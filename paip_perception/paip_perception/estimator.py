@@ -27,8 +27,12 @@ Design choices (why):
   It is caught by a capability bound instead: an operable object (k < k_max, c < c_max,
   f < f_max) can never push back with more than k_max dx + c_max dx_dot + f_max. Force above
   that bound (plus a margin) for a few consecutive samples proves some component is at its
-  limit, so the object is inoperable. At dx ~ 0 this triggers at f_max + margin (21 N by
-  default), before a force limit set above it; it needs no estimate at all.
+  limit, so the object is inoperable. The constant term is stall_force_n: f_max + 1 N (21 N)
+  by default, which is sound (no operable object is ever flagged); it needs no estimate at
+  all. It must lie below the force the controller allows, or a fixed object is never proven
+  inoperable: with a controller that backs off earlier, set stall_force_n below its limit and
+  accept that an object the arm cannot move within its force limit is reported inoperable
+  (it is, for that arm).
 """
 from __future__ import annotations
 
@@ -53,7 +57,7 @@ class EstimatorConfig:
     max_consecutive_rejections: int = 20
     trace_conf: float = 25.0
     min_samples: int = 30
-    stall_margin_n: float = 1.0
+    stall_force_n: float = 21.0
     stall_samples: int = 5
     confidence_z: float = 2.0
 
@@ -152,9 +156,9 @@ class ThetaEstimator:
 
     def _check_stall(self, dx_m: float, dx_dot_m_s: float, force_n: float) -> str | None:
         """Capability bound test; sets `stalled` after stall_samples consecutive violations."""
-        k_max, c_max, f_max = self.theta_max
-        bound = (k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0) + f_max
-                 + self.config.stall_margin_n)
+        k_max, c_max, _ = self.theta_max
+        bound = (k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0)
+                 + self.config.stall_force_n)
         if force_n > bound:
             self._stall_run += 1
             if self._stall_run >= self.config.stall_samples:

@@ -30,11 +30,16 @@ class TactileFrame:
 
 @dataclass(frozen=True)
 class EeState:
-    """End-effector position and linear twist in world (the arm's J(q) q_dot at the EE)."""
+    """End-effector position and twist in world (the arm's J(q) q_dot at the EE)."""
 
     stamp_s: float
     position: np.ndarray
     velocity: np.ndarray
+    angular_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def point_velocity(self, point: np.ndarray) -> np.ndarray:
+        """Velocity of a point rigidly attached to the EE link: v + omega x (p - p_ee)."""
+        return self.velocity + np.cross(self.angular_velocity, np.asarray(point) - self.position)
 
 
 @dataclass(frozen=True)

@@ -125,14 +125,16 @@ def check_tactile(stamp_s: float, elements: Sequence[tuple], workspace: Workspac
 
 
 def check_ee(stamp_s: float, position: Sequence[float], velocity: Sequence[float],
-             max_speed_m_s: float = 5.0) -> tuple[EeState | None, Counter]:
+             angular_velocity: Sequence[float] = (0.0, 0.0, 0.0), max_speed_m_s: float = 5.0,
+             ) -> tuple[EeState | None, Counter]:
     """Validate an end-effector pose and twist."""
     p = np.asarray(position, dtype=float)
     v = np.asarray(velocity, dtype=float)
-    if p.shape != (3,) or v.shape != (3,):
+    w = np.asarray(angular_velocity, dtype=float)
+    if p.shape != (3,) or v.shape != (3,) or w.shape != (3,):
         return None, Counter(mismatched_lengths=1)
-    if not (np.isfinite(p).all() and np.isfinite(v).all()):
+    if not (np.isfinite(p).all() and np.isfinite(v).all() and np.isfinite(w).all()):
         return None, Counter(nan_or_inf=1)
     if np.linalg.norm(v) > max_speed_m_s:
         return None, Counter(speed_out_of_range=1)
-    return EeState(stamp_s, p, v), Counter()
+    return EeState(stamp_s, p, v, w), Counter()

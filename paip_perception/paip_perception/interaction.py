@@ -11,10 +11,11 @@ J(q) q_dot and F the interaction force. Here, per object in contact:
   later touches in about the same direction (within reuse_angle_deg), so that dx stays the
   object's displacement from where it rested (the spring term k dx needs that) even when the
   arm lets go and comes back. A touch in a new direction starts a new reference.
-- dx_dot = v_ee . n, the EE linear twist from /paip/ee_odom. The bridge computes that twist
-  as J(q) q_dot at the EE control point; the skin sits on the pushing tool, whose points move
-  with the EE at the arm's working speeds (rotation is held), so this equals J(q_c) q_dot at
-  the contact point to first order and is far less noisy than differentiating contact points.
+- dx_dot = (v_ee + omega_ee x (p_contact - p_ee)) . n, from the EE twist of /paip/ee_odom.
+  The bridge computes that twist as J(q) q_dot at the EE control point, so this is the
+  velocity J(q_c) q_dot of the contact point as a point of the EE link: exact for contacts
+  on the last link, first order for the links above it (the arm holds the tool's rotation),
+  and far less noisy than differentiating contact points.
 - F = sum_i F_i (-normal_i . n): the normal forces of all units touching the object,
   projected on the push direction.
 The first onset_skip_samples pairs after each onset are dropped: impact spikes are inertia,
@@ -122,7 +123,7 @@ class InteractionTracker:
             return None, step_m
         normals = np.array([c.normal for c in contacts])
         force = float((forces * (-(normals[:, :2] @ n))).sum())
-        dx_dot = float(ee.velocity[:2] @ n)
+        dx_dot = float(ee.point_velocity(point)[:2] @ n)
         return InteractionPair(stamp_s, dx, dx_dot, force, n.copy(), point[:2].copy()), step_m
 
     def _onset_direction(self, normal: np.ndarray, ee: EeState) -> np.ndarray | None:
