@@ -72,9 +72,7 @@ def cost_colormap() -> colors.Colormap:
     """White for free, a ramp for operable cost, black for inoperable, grey for unknown."""
     ramp = plt.get_cmap('YlOrRd')(np.linspace(0.15, 1.0, 99))
     table = np.vstack([[1, 1, 1, 1], ramp, [0, 0, 0, 1]])
-    cmap = colors.ListedColormap(table)
-    cmap.set_bad((0.75, 0.75, 0.75, 1.0))
-    return cmap
+    return colors.ListedColormap(table).with_extremes(bad=(0.75, 0.75, 0.75, 1.0))
 
 
 def draw(ax, trace: EpisodeTrace, grid, until_s: float | None = None) -> None:
@@ -127,7 +125,7 @@ def save_animation(trace: EpisodeTrace, path: pathlib.Path, frame_period_s: floa
     if not trace.cost_maps or not trace.ee_xy:
         raise ValueError('the bag holds no cost map or no end-effector motion')
     t0, t1 = trace.ee_xy[0][0], trace.ee_xy[-1][0]
-    times = np.arange(t0, t1 + frame_period_s, frame_period_s)[:max_frames]
+    times = np.append(np.arange(t0, t1, frame_period_s)[:max_frames - 1], t1)  # ends at the end
     stamps = np.array([t for t, _ in trace.cost_maps])
     fig, ax = plt.subplots(figsize=(5, 5))
 

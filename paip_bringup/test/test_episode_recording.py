@@ -1,0 +1,107 @@
+"""Episode bookkeeping, rosbag2 recording through rosbags, and pictures drawn from a bag."""
+from geometry_msgs.msg import Point, Point32, PoseStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+import numpy as np
+from PIL import Image
+import pytest
+from rclpy.serialization import serialize_message
+
+from paip_bringup.episode import EpisodeSummary, ObjectReport, TargetSequencer
+from paip_bringup.graph import BASELINE_PLANNER, PAIP_PLANNER, graph_nodes
+from paip_bringup.picture import load_trace, save_animation, save_picture
+from paip_bringup.recording import BagRecorder, read_bag
+from paip_bringup.episode_supervisor_node import RECORDED_TOPICS
+from paip_msgs.msg import EpisodeStatus, InteractionObject, ObjectArray
+
+
+def test_targets_are_handed_out_in_order_skipping_reached_and_abandoned():
+    sequencer = TargetSequencer([(0.4, 0.3), (0.5, 0.4), (0.6, 0.5)])
+    assert sequencer.next_index() == 0
+    sequencer.update_reached([True, False, False])
+    assert sequencer.next_index() == 1
+    sequencer.abandon(1)
+    assert sequencer.next_index() == 2
+    sequencer.update_reached([False, False, True])  # reached stays reached
+    assert sequencer.reached == [True, False, True]
+    assert sequencer.next_index() is None
+    sequencer.update_reached([True])  # wrong length: ignored
+    assert sequencer.reached == [True, False, True]
+
+
+def test_summary_describes_touched_and_inoperable_objects():
+    summary = EpisodeSummary(success=True, outcome='success', targets_reached=[True],
+                             sim_time_s=12.0, replan_hz=50.0, replans=600, objects=[
+                                 ObjectReport(1, 'modelled', [80.0, 2.0, 1.5], True, 0.12, 40),
+                                 ObjectReport(2, 'modelled', [400.0, 0.0, 0.0], False, 1.0, 9),
+                                 ObjectReport(3, 'unmodelled', [0.0, 0.0, 0.0], True, 0.0, 0)])
+    text = summary.describe()
+    assert 'targets reached: 1/1' in text
+    assert 'touched: 2, found inoperable (avoided): 1' in text
+    assert 'object 2: modelled' in text and 'INOPERABLE' in text
+    assert 'object 3' not in text
+
+
+def test_the_loop_swaps_only_the_planner():
+    paip = graph_nodes('paip')
+    model = graph_nodes('model')
+    assert len(paip) == len(model) == 6
+    assert PAIP_PLANNER in paip and BASELINE_PLANNER in model and PAIP_PLANNER not in model
+    with pytest.raises(ValueError, match='planner must be one of'):
+        graph_nodes('magic')
+
+
+def synthetic_episode_bag(path):
+    topics = {topic: type_name for topic, type_name, _ in RECORDED_TOPICS}
+    recorder = BagRecorder(path, topics, storage='sqlite3')
+    grid = OccupancyGrid()
+    grid.header.frame_id = 'world'
+    grid.info.width = grid.info.height = 20
+    grid.info.resolution = 0.0275
+    grid.info.origin.position.x, grid.info.origin.position.y = 0.30, 0.05
+    cells = np.zeros((20, 20), dtype=np.int8)
+    cells[8:12, 5:9] = 100
+    cells[8:12, 12:15] = 30
+    grid.data = cells.ravel().tobytes()
+    recorder.write('/paip/cost_map', 0, serialize_message(grid))
+    pool = ObjectArray()
+    obj = InteractionObject(id=4, operable=False, sample_count=12, operational_cost=1.0)
+    obj.centroid = Point(x=0.49, y=0.33)
+    obj.footprint.points = [Point32(x=0.44, y=0.27), Point32(x=0.55, y=0.27),
+                            Point32(x=0.55, y=0.38)]
+    pool.objects.append(obj)
+    recorder.write('/paip/objects', 1, serialize_message(pool))
+    recorder.write('/paip/sim/ground_truth', 1, serialize_message(pool))
+    status = EpisodeStatus(targets=[Point(x=0.7, y=0.5)], targets_reached=[False])
+    recorder.write('/paip/sim/episode', 1, serialize_message(status))
+    for i in range(30):
+        odom = Odometry()
+        odom.pose.pose.position.x = 0.35 + 0.01 * i
+        odom.pose.pose.position.y = 0.10 + 0.013 * i
+        recorder.write('/paip/ee_odom', int(i * 0.1e9), serialize_message(odom))
+    plan = Path(poses=[PoseStamped()])
+    recorder.write('/paip/plan', 2, serialize_message(plan))
+    recorder.close()
+    return recorder.count
+
+
+def test_bag_round_trip_keeps_every_message_in_order(tmp_path):
+    written = synthetic_episode_bag(tmp_path / 'bag')
+    messages = list(read_bag(tmp_path / 'bag'))
+    assert len(messages) == written == 35
+    stamps = [stamp for _, stamp, _ in messages]
+    assert stamps == sorted(stamps)
+    grids = [m for topic, _, m in messages if topic == '/paip/cost_map']
+    assert np.frombuffer(bytes(grids[0].data), dtype=np.int8).reshape(20, 20)[9, 6] == 100
+
+
+def test_picture_and_animation_are_drawn_from_the_bag(tmp_path):
+    synthetic_episode_bag(tmp_path / 'bag')
+    trace = load_trace(tmp_path / 'bag')
+    assert len(trace.ee_xy) == 30 and trace.episode.targets[0].x == pytest.approx(0.7)
+    save_picture(trace, tmp_path / 'episode.png')
+    frames = save_animation(trace, tmp_path / 'episode.gif', frame_period_s=0.5)
+    assert frames == 7  # every 0.5 s from 0 to 2.5 s, then the final state at 2.9 s
+    with Image.open(tmp_path / 'episode.png') as png:
+        assert png.size[0] > 300 and png.size[1] > 300
+    with Image.open(tmp_path / 'episode.gif') as gif:
+        assert gif.n_frames == frames
