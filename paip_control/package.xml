@@ -13,7 +13,10 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>paip_bringup</exec_depend>
+  <exec_depend>paip_sim_bridge</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

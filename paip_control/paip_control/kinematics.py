@@ -77,12 +77,10 @@ class ArmModel:
                              f'{self._num_joints()} links')
         self.ee_link_index = ee_link_index
         self._ee_offset = np.asarray(ee_offset_m, dtype=float)
-        # calculateJacobian takes the point relative to the link's centre of mass frame.
-        com_pos, com_orn = pybullet.getDynamicsInfo(
-            self._robot, ee_link_index, physicsClientId=self._client)[3:5]
-        inv_pos, inv_orn = pybullet.invertTransform(com_pos, com_orn)
-        self._jac_point = list(pybullet.multiplyTransforms(
-            inv_pos, inv_orn, list(self._ee_offset), [0, 0, 0, 1])[0])
+        # Measured with pybullet 3.2.7 (test_jacobian_matches_finite_differences...):
+        # calculateJacobian's localPosition is taken in the link's URDF frame, not around its
+        # centre of mass as the quickstart guide says; [0, 0, 0] is the frame origin.
+        self._jac_point = [float(v) for v in self._ee_offset]
         self.joint_names = [self._joint_info(j)[1].decode() for j in self._joints]
         self.lower = np.array([self._joint_info(j)[8] for j in self._joints])
         self.upper = np.array([self._joint_info(j)[9] for j in self._joints])

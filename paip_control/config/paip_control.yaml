@@ -1,0 +1,45 @@
+# impedance_controller (paip_control). Every parameter is declared with its range and meaning in
+# paip_control/impedance_controller_node.py (PARAMS); robot facts must match paip_sim_bridge
+# (docs/architecture.md, "Robot facts").
+/**:
+  ros__parameters:
+    use_sim_time: true
+    # Robot model: the bridge's URDF and base pose, control point = link 6 frame origin.
+    urdf: kuka_iiwa/model.urdf
+    robot_base_xyz: [0.575, -0.03, 0.25]
+    robot_base_rpy: [0.0, 0.0, 0.0]
+    ee_link_index: 6
+    ee_offset_m: [0.0, 0.0, 0.0]
+    ee_height_m: 0.10
+    home_joint_positions: [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041]
+    # Impedance law (world axes). 300 N/m in the plane: see architecture.md for why not 100.
+    stiffness_n_m: [300.0, 300.0, 600.0]
+    damping_ns_m: [40.0, 40.0, 60.0]
+    rot_stiffness_nm_rad: [30.0, 30.0, 5.0]
+    rot_damping_nms_rad: [1.0, 1.0, 0.1]
+    nullspace_stiffness_nm_rad: 10.0
+    nullspace_damping_nms_rad: 1.0
+    max_planar_force_n: 10.0
+    max_vertical_force_n: 30.0
+    torque_limits_nm: [176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]
+    damping_dt_limit: 1.0
+    physics_dt_s: 0.004166666666666667
+    compensate_coriolis: true
+    # Path following.
+    speed_m_s: 0.05
+    accel_m_s2: 0.25
+    plan_timeout_s: 1.0
+    # Contact safety (fractions of force_limit_n).
+    force_limit_n: 15.0
+    slowdown_fraction: 0.4
+    backoff_fraction: 0.8
+    resume_fraction: 0.4
+    backoff_speed_m_s: 0.05
+    backoff_distance_m: 0.01
+    tactile_timeout_s: 0.5
+    # Loop.
+    trigger: joint_state
+    control_rate_hz: 240.0
+    joint_state_timeout_s: 0.05
+    diagnostics_rate_hz: 10.0
+    publish_reference: true

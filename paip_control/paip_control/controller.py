@@ -1,0 +1,183 @@
+"""One control cycle of the impedance controller, without ROS: state in, torque out.
+
+The node feeds this object joint states, plans and tactile readings with their (sim) times and
+publishes what ``update`` returns. Keeping the whole cycle here lets the tests drive it from an
+in-process PyBullet arm and the benchmark time it alone.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from paip_control.impedance import (
+    Command, ImpedanceGains, Target, compute_torque, yaw_of_down_rotation,
+)
+from paip_control.kinematics import ArmModel
+from paip_control.path_follower import PathFollower
+from paip_control.safety import (
+    NO_CONTACT, Contact, ContactSupervisor, ControlState, SafetyConfig,
+)
+
+MAX_CYCLE_DT_S = 0.05
+
+
+@dataclass
+class ControllerConfig:
+    """Everything the cycle needs besides the arm model."""
+
+    q_home: np.ndarray
+    ee_height_m: float = 0.10
+    speed_m_s: float = 0.05
+    accel_m_s2: float = 0.25
+    plan_timeout_s: float = 1.0
+    tactile_timeout_s: float = 0.5
+    compensate_coriolis: bool = True
+    gains: ImpedanceGains = field(default_factory=ImpedanceGains)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+
+
+@dataclass(frozen=True)
+class CycleResult:
+    """The torque of one cycle and what the diagnostics report about it."""
+
+    command: Command
+    state: ControlState
+    reason: str
+    reference: np.ndarray      # (3,) m
+    position: np.ndarray       # (3,) control point, m
+    tracking_error_m: float    # |x_d - x| in the shelf plane
+    force_n: float
+
+
+def order_joint_state(names: Sequence[str], positions: Sequence[float],
+                      velocities: Sequence[float], model_names: Sequence[str]
+                      ) -> tuple[np.ndarray, np.ndarray, list[int]] | str:
+    """Map a JointState onto the model's joint order, or say why it cannot be used.
+
+    Returns (q, qd, index of each model joint in the message) or an error text. A message with
+    no names is accepted when it has exactly the model's number of joints (model order).
+    """
+    n = len(model_names)
+    if len(names) == 0:
+        index = list(range(n))
+        if len(positions) != n:
+            return f'{len(positions)} positions and no names; expected {n}'
+    else:
+        where = {name: i for i, name in enumerate(names)}
+        missing = [name for name in model_names if name not in where]
+        if missing:
+            return f'joints missing from the message: {missing}'
+        index = [where[name] for name in model_names]
+        if len(positions) != len(names):
+            return f'{len(positions)} positions for {len(names)} names'
+    if len(velocities) != len(positions):
+        return f'{len(velocities)} velocities for {len(positions)} positions'
+    q = np.asarray(positions, dtype=float)[index]
+    qd = np.asarray(velocities, dtype=float)[index]
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        return 'joint positions or velocities are not finite'
+    return q, qd, index
+
+
+class ImpedanceController:
+    """Path following + contact supervision + the impedance law, one call per joint state."""
+
+    def __init__(self, model: ArmModel, config: ControllerConfig) -> None:
+        if len(config.q_home) != model.dof:
+            raise ValueError(f'q_home has {len(config.q_home)} joints; the arm has {model.dof}')
+        self.model = model
+        self.config = config
+        self.follower = PathFollower(config.speed_m_s, config.accel_m_s2)
+        self.supervisor = ContactSupervisor(config.safety)
+        # Anti-windup: a reference further ahead than this only stores spring energy that
+        # the clamp does not let through; it would be released at once when the arm slips.
+        gains = config.gains
+        self.lead_limit_m = gains.max_planar_force_n / float(np.min(gains.stiffness_n_m[:2]))
+        _, rot_home = model.pose(config.q_home)
+        self.yaw_rad = yaw_of_down_rotation(rot_home)
+        self._pending_plan: np.ndarray | None = None
+        self._plan_time_s: float | None = None
+        self._contact = NO_CONTACT
+        self._contact_time_s: float | None = None
+        self._last_time_s: float | None = None
+
+    def set_plan(self, points_xy: np.ndarray, now_s: float) -> None:
+        """A new plan (N x 2 points in the shelf plane, N = 0 means stop) received at now_s."""
+        points = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+        self._plan_time_s = now_s
+        if self.follower.position is None:
+            self._pending_plan = points
+        else:
+            self.follower.set_plan(points)
+
+    def set_contact(self, contact: Contact, now_s: float) -> None:
+        """The skin's strongest contact, read at now_s."""
+        self._contact = contact
+        self._contact_time_s = now_s
+
+    def reset(self) -> None:
+        """Forget the reference and the plan (the simulation was reset: time went back)."""
+        self.follower = PathFollower(self.config.speed_m_s, self.config.accel_m_s2)
+        self.supervisor = ContactSupervisor(self.config.safety)
+        self._pending_plan = None
+        self._plan_time_s = None
+        self._contact = NO_CONTACT
+        self._contact_time_s = None
+        self._last_time_s = None
+
+    def _hold_reason(self, now_s: float, at_end: bool) -> str:
+        cfg = self.config
+        if not self.follower.has_plan:
+            return 'no plan' if self._plan_time_s is None else 'empty plan'
+        if cfg.plan_timeout_s > 0.0 and now_s - self._plan_time_s > cfg.plan_timeout_s:
+            return 'plan stale'
+        if cfg.tactile_timeout_s > 0.0 and (
+                self._contact_time_s is None
+                or now_s - self._contact_time_s > cfg.tactile_timeout_s):
+            return 'no tactile data'
+        return 'at end of plan' if at_end else ''
+
+    def update(self, q: np.ndarray, qd: np.ndarray, now_s: float) -> CycleResult:
+        """Compute this cycle's torque from a validated joint state measured at now_s."""
+        if self._last_time_s is not None and now_s < self._last_time_s:
+            self.reset()
+        dt = 0.0 if self._last_time_s is None else min(now_s - self._last_time_s,
+                                                       MAX_CYCLE_DT_S)
+        self._last_time_s = now_s
+        arm = self.model.state(q, qd, coriolis=self.config.compensate_coriolis)
+        if self.follower.position is None:
+            self.follower.anchor(arm.x[:2])
+            if self._pending_plan is not None:
+                self.follower.set_plan(self._pending_plan)
+                self._pending_plan = None
+        contact = self._contact
+        if (self.config.tactile_timeout_s > 0.0 and self._contact_time_s is not None
+                and now_s - self._contact_time_s > self.config.tactile_timeout_s):
+            contact = NO_CONTACT
+        action = self.supervisor.step(contact, dt)
+        reason = self._hold_reason(now_s, at_end=False)
+        lead_m = float(np.linalg.norm(self.follower.position - arm.x[:2]))
+        if reason == '' and lead_m > self.lead_limit_m:
+            reason = 'arm held back (reference lead at the force clamp)'
+        if action.backing_off:
+            if action.retreat_m > 0.0:
+                self.follower.retreat(action.retreat_m)
+            else:
+                self.follower.displace(action.displacement)
+            ref = self.follower.step(dt, advance=False, speed_scale=0.0)
+            state, reason = ControlState.BACKOFF, 'contact force over the limit'
+        else:
+            ref = self.follower.step(dt, advance=reason == '', speed_scale=action.speed_scale)
+            if reason == '' and ref.at_end:
+                reason = 'at end of plan'
+            state = ControlState.TRACK if reason == '' else ControlState.HOLD
+        x_d = np.array([ref.position[0], ref.position[1], self.config.ee_height_m])
+        xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
+        target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home)
+        command = compute_torque(arm, target, self.config.gains)
+        return CycleResult(command=command, state=state, reason=reason, reference=x_d,
+                           position=arm.x,
+                           tracking_error_m=float(np.linalg.norm(x_d[:2] - arm.x[:2])),
+                           force_n=contact.force_n)

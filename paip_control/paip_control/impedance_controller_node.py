@@ -1,0 +1,310 @@
+"""ROS 2 node ``impedance_controller``: the thin layer over paip_control.controller.
+
+Control cycle: by default one command answers each /joint_states message, computed and
+published inside its callback (``trigger: joint_state``). The bridge publishes a state every
+physics step and, in lockstep, waits for the answer, so the loop runs at exactly 240 Hz sim time
+with no missed cycle and the lowest latency; with ``trigger: timer`` a sim-time timer at
+``control_rate_hz`` computes from the latest state instead (for a bridge that is not lockstep).
+Times come from the bridge's header stamps (joint state, tactile), so the reference advances in
+sim time exactly as the physics does. No valid joint state means no command: the bridge holds
+the arm by itself when commands stop, while a command computed from a stale or garbled state
+would push the arm somewhere wrong.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped
+from nav_msgs.msg import Path
+from paip_msgs.msg import TactileArray
+from rclpy.node import Node
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from paip_bringup.node_main import run_node
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_control.controller import (
+    ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
+)
+from paip_control.impedance import ImpedanceGains
+from paip_control.kinematics import ArmModel
+from paip_control.safety import ControlState, SafetyConfig, strongest_contact
+
+HOME = [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041]
+WARN_PERIOD_S = 2.0
+LATENCY_WINDOW = 2000
+
+PARAMS = [
+    ParamSpec('urdf', 'kuka_iiwa/model.urdf',
+              'Arm URDF, relative to pybullet_data or absolute; must be the bridge\'s.',
+              read_only=True),
+    ParamSpec('robot_base_xyz', [0.575, -0.03, 0.25], 'Base position in world, m (the bridge\'s).',
+              read_only=True),
+    ParamSpec('robot_base_rpy', [0.0, 0.0, 0.0], 'Base roll, pitch, yaw in world, rad.',
+              read_only=True),
+    ParamSpec('ee_link_index', 6, 'PyBullet link index of the control point.', 0, 64,
+              read_only=True),
+    ParamSpec('ee_offset_m', [0.0, 0.0, 0.0],
+              'Control point in the frame of that link, m (0: the link frame origin).',
+              read_only=True),
+    ParamSpec('ee_height_m', 0.10, 'Height of the control point above the shelf, m.', 0.0, 1.0),
+    ParamSpec('home_joint_positions', HOME, 'Null-space posture (the bridge\'s home), rad.'),
+    ParamSpec('stiffness_n_m', [300.0, 300.0, 600.0], 'Cartesian stiffness K (x, y, z), N/m.'),
+    ParamSpec('damping_ns_m', [40.0, 40.0, 60.0], 'Cartesian damping D (x, y, z), N s/m.'),
+    ParamSpec('rot_stiffness_nm_rad', [30.0, 30.0, 5.0],
+              'Orientation stiffness about world x, y, z (tool down, yaw held), N m/rad.'),
+    ParamSpec('rot_damping_nms_rad', [1.0, 1.0, 0.1],
+              'Orientation damping about world x, y, z, N m s/rad.'),
+    ParamSpec('nullspace_stiffness_nm_rad', 10.0, 'Posture stiffness in the null space, N m/rad.',
+              0.0, 1000.0),
+    ParamSpec('nullspace_damping_nms_rad', 1.0, 'Posture damping in the null space, N m s/rad.',
+              0.0, 100.0),
+    ParamSpec('max_planar_force_n', 10.0,
+              'Clamp of the spring force in the shelf plane, N (bounds any push).', 0.0, 200.0),
+    ParamSpec('max_vertical_force_n', 30.0, 'Clamp of the vertical spring force, N.',
+              0.0, 500.0),
+    ParamSpec('torque_limits_nm', [176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0],
+              'Per-joint torque saturation, N m.'),
+    ParamSpec('damping_dt_limit', 1.0,
+              'Largest allowed dt * eig(M^-1 B) of the velocity feedback (stable below 2).',
+              0.05, 1.9),
+    ParamSpec('physics_dt_s', 1.0 / 240.0, 'Physics step the torques are applied over, s.',
+              1e-4, 0.1),
+    ParamSpec('compensate_coriolis', True, 'Add C(q, qd) qd to g(q) (inverse dynamics).'),
+    ParamSpec('speed_m_s', 0.05, 'Cruise speed of the reference along the plan, m/s.',
+              0.0, 0.5),
+    ParamSpec('accel_m_s2', 0.25, 'Acceleration of the reference, m/s^2.', 0.001, 5.0),
+    ParamSpec('plan_timeout_s', 1.0, 'A plan older than this (sim time) is stale: hold. 0: never.',
+              0.0, 3600.0),
+    ParamSpec('force_limit_n', 15.0, 'Contact-force limit on the skin, N.', 0.1, 500.0),
+    ParamSpec('slowdown_fraction', 0.4, 'Force fraction where the reference starts to slow.',
+              0.0, 1.0),
+    ParamSpec('backoff_fraction', 0.8, 'Force fraction where the reference stops and backs off.',
+              0.0, 1.0),
+    ParamSpec('resume_fraction', 0.4, 'Force fraction below which tracking resumes.', 0.0, 1.0),
+    ParamSpec('backoff_speed_m_s', 0.05, 'Speed of the reference while backing off, m/s.',
+              0.0, 0.5),
+    ParamSpec('backoff_distance_m', 0.01, 'Least distance backed off before resuming, m.',
+              0.0, 0.5),
+    ParamSpec('tactile_timeout_s', 0.5,
+              'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
+              0.0, 3600.0),
+    ParamSpec('trigger', 'joint_state', 'When a command is computed.',
+              choices=('joint_state', 'timer')),
+    ParamSpec('control_rate_hz', 240.0, 'Timer rate (trigger: timer), Hz of sim time.',
+              1.0, 2000.0),
+    ParamSpec('joint_state_timeout_s', 0.05,
+              'Timer mode: no command from a joint state older than this (sim time), s.',
+              0.001, 10.0),
+    ParamSpec('diagnostics_rate_hz', 10.0, 'Rate of /diagnostics messages (sim time), Hz.',
+              0.1, 240.0),
+    ParamSpec('publish_reference', True,
+              'Publish the reference of every cycle on /paip/control/reference.'),
+]
+
+
+def _vector(values: list, name: str, length: int) -> np.ndarray:
+    if len(values) != length:
+        raise ParameterError(f"parameter '{name}' refused: {len(values)} values, "
+                             f'expected {length}.')
+    return np.asarray(values, dtype=float)
+
+
+def _stamp_s(stamp) -> float:
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+class ImpedanceControllerNode(Node):
+    """Subscribes joint states, plan and tactile; publishes torques and diagnostics."""
+
+    def __init__(self) -> None:
+        super().__init__('impedance_controller')
+        self.p = p = declare_parameters(self, PARAMS)
+        self.model = ArmModel(p.urdf, _vector(p.robot_base_xyz, 'robot_base_xyz', 3),
+                              _vector(p.robot_base_rpy, 'robot_base_rpy', 3), p.ee_link_index,
+                              _vector(p.ee_offset_m, 'ee_offset_m', 3))
+        n = self.model.dof
+        gains = ImpedanceGains(
+            stiffness_n_m=_vector(p.stiffness_n_m, 'stiffness_n_m', 3),
+            damping_ns_m=_vector(p.damping_ns_m, 'damping_ns_m', 3),
+            rot_stiffness_nm_rad=_vector(p.rot_stiffness_nm_rad, 'rot_stiffness_nm_rad', 3),
+            rot_damping_nms_rad=_vector(p.rot_damping_nms_rad, 'rot_damping_nms_rad', 3),
+            nullspace_stiffness_nm_rad=p.nullspace_stiffness_nm_rad,
+            nullspace_damping_nms_rad=p.nullspace_damping_nms_rad,
+            max_planar_force_n=p.max_planar_force_n, max_vertical_force_n=p.max_vertical_force_n,
+            torque_limits_nm=_vector(p.torque_limits_nm, 'torque_limits_nm', n),
+            damping_dt_limit=p.damping_dt_limit, dt_s=p.physics_dt_s)
+        if np.any(gains.stiffness_n_m[:2] <= 0.0):
+            raise ParameterError("parameter 'stiffness_n_m' refused: x and y must be > 0.")
+        safety = SafetyConfig(
+            force_limit_n=p.force_limit_n, slowdown_fraction=p.slowdown_fraction,
+            backoff_fraction=p.backoff_fraction, resume_fraction=p.resume_fraction,
+            backoff_speed_m_s=p.backoff_speed_m_s, backoff_distance_m=p.backoff_distance_m)
+        config = ControllerConfig(
+            q_home=_vector(p.home_joint_positions, 'home_joint_positions', n),
+            ee_height_m=p.ee_height_m, speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
+            plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
+            compensate_coriolis=p.compensate_coriolis, gains=gains, safety=safety)
+        self.controller = ImpedanceController(self.model, config)
+        self._last_stamp_s: float | None = None
+        self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None
+        self._order: list[int] | None = None
+        self._last_result: CycleResult | None = None
+        self._last_diag_s: float | None = None
+        self._latency_s: deque[float] = deque(maxlen=LATENCY_WINDOW)
+        self._cycles = 0
+        self._rejected = 0
+        self._last_state_wall = time.monotonic()
+        self._effort_pub = self.create_publisher(Float64MultiArray, '/paip/effort_command', 10)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._ref_pub = self.create_publisher(PointStamped, '/paip/control/reference', 10)
+        self.create_subscription(JointState, '/joint_states', self._on_joint_state, 10)
+        self.create_subscription(Path, '/paip/plan', self._on_plan, 10)
+        self.create_subscription(TactileArray, '/paip/tactile', self._on_tactile, 10)
+        if p.trigger == 'timer':
+            self.create_timer(1.0 / p.control_rate_hz, self._on_timer)
+        self.create_timer(1.0, self._watchdog, clock=_steady_clock())
+        self.get_logger().info(
+            f'impedance_controller up: trigger {p.trigger}, K {list(gains.stiffness_n_m)} N/m, '
+            f'speed {p.speed_m_s} m/s, force limit {p.force_limit_n} N')
+
+    def close(self) -> None:
+        """Release the kinematics client (called by run_node on shutdown)."""
+        self.model.close()
+
+    def _warn(self, text: str) -> None:
+        self._rejected += 1
+        self.get_logger().warning(text, throttle_duration_sec=WARN_PERIOD_S)
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        t_in = time.perf_counter()
+        checked = order_joint_state(list(msg.name), msg.position, msg.velocity,
+                                    self.model.joint_names)
+        if isinstance(checked, str):
+            self._warn(f'joint state refused ({checked}): no command from it')
+            return
+        stamp = _stamp_s(msg.header.stamp)
+        if self._last_stamp_s is not None and stamp < self._last_stamp_s - 0.5:
+            self.get_logger().info('sim time went back: new episode, reference reset')
+        elif self._last_stamp_s is not None and stamp <= self._last_stamp_s:
+            self._warn(f'joint state stamp {stamp:.4f} s not after {self._last_stamp_s:.4f} s:'
+                       ' ignored')
+            return
+        self._last_stamp_s = stamp
+        self._last_state_wall = time.monotonic()
+        q, qd, index = checked
+        self._latest = (q, qd, index, stamp)
+        if self.p.trigger == 'joint_state':
+            self._cycle(q, qd, index, stamp, t_in)
+
+    def _on_timer(self) -> None:
+        if self._latest is None:
+            return
+        q, qd, index, stamp = self._latest
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if now - stamp > self.p.joint_state_timeout_s:
+            return   # stale state: STOPPED (reported by the watchdog), nothing published
+        self._cycle(q, qd, index, stamp, time.perf_counter())
+
+    def _cycle(self, q: np.ndarray, qd: np.ndarray, index: list[int], stamp: float,
+               t_in: float) -> None:
+        result = self.controller.update(q, qd, stamp)
+        tau = result.command.tau
+        if not np.all(np.isfinite(tau)):
+            self._warn('computed torque is not finite: no command')
+            return
+        out = np.zeros(len(index))
+        out[index] = tau
+        command = Float64MultiArray()
+        command.data = out.tolist()
+        self._effort_pub.publish(command)
+        self._latency_s.append(time.perf_counter() - t_in)
+        self._cycles += 1
+        self._last_result = result
+        if self.p.publish_reference:
+            ref = PointStamped()
+            ref.header.stamp = Time(seconds=stamp).to_msg()
+            ref.header.frame_id = 'world'
+            ref.point.x, ref.point.y, ref.point.z = (float(v) for v in result.reference)
+            self._ref_pub.publish(ref)
+        if (self._last_diag_s is None or stamp < self._last_diag_s
+                or stamp - self._last_diag_s >= 1.0 / self.p.diagnostics_rate_hz):
+            self._last_diag_s = stamp
+            self._publish_diagnostics(result, stamp)
+
+    def _on_plan(self, msg: Path) -> None:
+        points = [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]
+        xy = np.asarray(points, dtype=float).reshape(-1, 2)
+        if not np.all(np.isfinite(xy)):
+            self._warn('plan with non-finite points refused')
+            return
+        if msg.header.frame_id not in ('', 'world'):
+            self._warn(f"plan in frame '{msg.header.frame_id}' refused: expected 'world'")
+            return
+        now = self._last_stamp_s if self._last_stamp_s is not None else 0.0
+        self.controller.set_plan(xy, now)
+
+    def _on_tactile(self, msg: TactileArray) -> None:
+        elements = [e for e in msg.elements if e.in_contact]
+        contact = strongest_contact(
+            [e.normal_force_n for e in elements],
+            [(e.normal.x, e.normal.y, e.normal.z) for e in elements])
+        stamp = _stamp_s(msg.header.stamp)
+        now = stamp if stamp > 0.0 else (self._last_stamp_s or 0.0)
+        self.controller.set_contact(contact, now)
+
+    def _watchdog(self) -> None:
+        """Wall-clock check: report STOPPED when joint states have stopped arriving."""
+        if time.monotonic() - self._last_state_wall > 1.0:
+            self.get_logger().warning('no joint states for over 1 s: not commanding',
+                                      throttle_duration_sec=10.0)
+            self._publish_diagnostics(None, self._last_stamp_s or 0.0)
+
+    def _publish_diagnostics(self, result: CycleResult | None, stamp: float) -> None:
+        status = DiagnosticStatus(name='impedance_controller', hardware_id='paip_arm')
+        lat = np.asarray(self._latency_s) * 1e3 if self._latency_s else np.zeros(1)
+        values = {'cycles': str(self._cycles), 'rejected_inputs': str(self._rejected),
+                  'latency_ms_p50': f'{np.median(lat):.4f}',
+                  'latency_ms_p99': f'{np.percentile(lat, 99):.4f}'}
+        if result is None:
+            status.level = DiagnosticStatus.ERROR
+            status.message = ControlState.STOPPED.value
+            values['reason'] = 'no joint states'
+        else:
+            status.level = (DiagnosticStatus.WARN if result.state == ControlState.BACKOFF
+                            else DiagnosticStatus.OK)
+            status.message = result.state.value
+            values.update({
+                'reason': result.reason,
+                'tracking_error_m': f'{result.tracking_error_m:.6f}',
+                'force_n': f'{result.force_n:.4f}',
+                'reference_x': f'{result.reference[0]:.6f}',
+                'reference_y': f'{result.reference[1]:.6f}',
+                'ee_x': f'{result.position[0]:.6f}', 'ee_y': f'{result.position[1]:.6f}',
+                'ee_z': f'{result.position[2]:.6f}',
+                'torque_saturated': str(result.command.saturated),
+                'damping_scale': f'{result.command.damping_scale:.4f}',
+                'peak_force_n': f'{self.controller.supervisor.peak_force_n:.4f}',
+            })
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = Time(seconds=stamp).to_msg()
+        self._diag_pub.publish(array)
+
+
+def _steady_clock():
+    from rclpy.clock import Clock, ClockType
+    return Clock(clock_type=ClockType.STEADY_TIME)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of the impedance_controller executable."""
+    return run_node(ImpedanceControllerNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,181 @@
+"""The control core against real PyBullet: kinematics, path following, safety, the whole law."""
+import numpy as np
+import pytest
+from control_sim import BASE_XYZ, HOME, ArmSim
+
+from paip_control.controller import ControllerConfig, ImpedanceController, order_joint_state
+from paip_control.impedance import (
+    ImpedanceGains, down_rotation, rotation_error, yaw_of_down_rotation,
+)
+from paip_control.kinematics import ArmModel
+from paip_control.path_follower import PathFollower, project_onto_polyline
+from paip_control.safety import Contact, ContactSupervisor, SafetyConfig, strongest_contact
+
+DT = 1.0 / 240.0
+L_PATH = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
+
+
+@pytest.fixture(scope='module')
+def model():
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    yield arm
+    arm.close()
+
+
+def test_home_pose_matches_the_bridge_facts(model):
+    x, rot = model.pose(HOME)
+    np.testing.assert_allclose(x, [0.575, 0.08, 0.10], atol=2e-4)
+    assert rot[:, 2] @ np.array([0.0, 0.0, -1.0]) > 0.9999   # tool pointing down
+
+
+def test_jacobian_matches_finite_differences_of_forward_kinematics(model):
+    rng = np.random.default_rng(0)
+    q = HOME + rng.uniform(-0.3, 0.3, 7)
+    jac = model.jacobian(q)
+    eps = 1e-3   # central differences; PyBullet's link poses carry float32 rounding
+    for i in range(7):
+        dq = np.zeros(7)
+        dq[i] = eps
+        x1, r1 = model.pose(q + dq)
+        x0, r0 = model.pose(q - dq)
+        np.testing.assert_allclose((x1 - x0) / (2 * eps), jac[:3, i], atol=3e-4)
+        np.testing.assert_allclose(rotation_error(r1, r0) / (2 * eps), jac[3:, i], atol=3e-4)
+
+
+def test_gravity_compensation_holds_the_arm_still():
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    try:
+        for _ in range(240):
+            q, qd = sim.joints()
+            sim.step(arm.inverse_dynamics(q, qd))
+        q, _ = sim.joints()
+        np.testing.assert_allclose(q, HOME, atol=2e-3)
+    finally:
+        arm.close()
+        sim.close()
+
+
+def test_rotation_error_is_axis_times_angle():
+    r = down_rotation(0.3)
+    np.testing.assert_allclose(rotation_error(down_rotation(0.5), r), [0, 0, 0.2], atol=1e-12)
+    assert yaw_of_down_rotation(r) == pytest.approx(0.3)
+
+
+def test_follower_moves_at_speed_and_stops_exactly_at_the_end():
+    f = PathFollower(0.05, 0.25)
+    f.anchor(L_PATH[0])
+    f.set_plan(L_PATH)
+    speeds, positions = [], []
+    for _ in range(int(12.0 / DT)):
+        ref = f.step(DT)
+        speeds.append(np.linalg.norm(ref.velocity))
+        positions.append(ref.position)
+    assert max(speeds) == pytest.approx(0.05, abs=1e-9)
+    assert ref.at_end and np.allclose(ref.position, L_PATH[-1])
+    steps = np.linalg.norm(np.diff(positions, axis=0), axis=1)
+    assert steps.max() <= 0.05 * DT + 1e-9          # never faster than the speed: no jump
+    corner = np.argmin(np.linalg.norm(np.asarray(positions) - L_PATH[1], axis=1))
+    assert speeds[corner] < 0.01                      # the right angle is taken slowly
+
+
+def test_new_plan_continues_from_the_projection_without_a_jump():
+    f = PathFollower(0.05, 0.25)
+    f.anchor(L_PATH[0])
+    f.set_plan(L_PATH)
+    for _ in range(240):
+        before = f.step(DT).position
+    # The planner's next plan starts where the arm is (behind the reference) and bends away.
+    new = np.array([[0.575, 0.12], [0.575, 0.20], [0.45, 0.30]])
+    f.set_plan(new)
+    after = f.step(DT)
+    assert np.linalg.norm(after.position - before) <= 0.05 * DT + 1e-9
+    _, on_new, _ = project_onto_polyline(new, after.position)
+    assert np.linalg.norm(on_new - after.position) < 1e-3
+    for _ in range(int(10.0 / DT)):
+        ref = f.step(DT)
+    assert np.allclose(ref.position, new[-1])
+
+
+def test_empty_plan_and_stale_plan_hold():
+    f = PathFollower(0.05, 0.25)
+    f.anchor(L_PATH[0])
+    f.set_plan(L_PATH)
+    for _ in range(120):
+        f.step(DT)
+    for _ in range(60):                           # stale: comes smoothly to rest
+        held = f.step(DT, advance=False)
+    assert np.linalg.norm(held.velocity) == 0.0
+    f.set_plan(np.zeros((0, 2)))
+    ref = f.step(DT)
+    assert not ref.has_plan and np.allclose(ref.position, held.position)
+
+
+def test_supervisor_slows_then_backs_off_along_the_normal_with_hysteresis():
+    sup = ContactSupervisor(SafetyConfig(force_limit_n=10.0))
+    assert sup.step(Contact(1.0, np.zeros(3)), DT).speed_scale == 1.0
+    assert 0.0 < sup.step(Contact(6.0, np.array([-1.0, 0, 0])), DT).speed_scale < 1.0
+    action = sup.step(Contact(8.5, np.array([-1.0, 0, 0])), DT)
+    assert action.backing_off and action.displacement[0] < 0.0
+    assert sup.step(Contact(1.0, np.array([-1.0, 0, 0])), DT).backing_off   # not far enough
+    for _ in range(int(0.3 / DT)):
+        action = sup.step(Contact(1.0, np.array([-1.0, 0, 0])), DT)
+    assert not action.backing_off
+    assert sup.step(Contact(9.0, np.array([0.0, 0, 1.0])), DT).retreat_m > 0.0
+
+
+def test_bad_inputs_are_refused():
+    names = [f'lbr_iiwa_joint_{i}' for i in range(1, 8)]
+    assert isinstance(order_joint_state(names, [0.0] * 6, [0.0] * 6, names), str)
+    assert isinstance(order_joint_state(names, [np.nan] + [0.0] * 6, [0.0] * 7, names), str)
+    assert isinstance(order_joint_state(names[:6], [0.0] * 6, [0.0] * 6, names), str)
+    q, _, index = order_joint_state(names[::-1], list(range(7)), [0.0] * 7, names)
+    assert index == list(range(6, -1, -1)) and q[0] == 6.0
+    assert strongest_contact([1.0, np.nan, 3.0], [(1, 0, 0), (0, 1, 0), (0, 0, 1)]).force_n == 3
+
+
+def run_closed_loop(boxes=(), seconds=12.0, path=L_PATH, force_limit_n=15.0):
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    bodies = [sim.add_box(*b) for b in boxes]
+    ctl = ImpedanceController(arm, ControllerConfig(
+        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=force_limit_n)))
+    ctl.set_plan(path, 0.0)
+    log = {'err': [], 'force': [], 'cross': [], 'state': []}
+    try:
+        for _ in range(int(seconds / DT)):
+            q, qd = sim.joints()
+            ctl.set_contact(Contact(*sim.contact()), sim.time_s)
+            result = ctl.update(q, qd, sim.time_s)
+            sim.step(result.command.tau)
+            log['err'].append(result.tracking_error_m)
+            log['force'].append(sim.contact()[0])
+            log['state'].append(result.state.value)
+            _, on_path, _ = project_onto_polyline(path, result.position[:2])
+            log['cross'].append(np.linalg.norm(on_path - result.position[:2]))
+        log['final'] = result.position
+        log['bodies'] = [sim.body_xy(b) for b in bodies]
+    finally:
+        arm.close()
+        sim.close()
+    return log
+
+
+def test_l_path_is_tracked_within_5_mm_rms_and_ends_on_the_goal():
+    log = run_closed_loop()
+    assert np.sqrt(np.mean(np.square(log['err']))) < 0.005
+    assert np.sqrt(np.mean(np.square(log['cross']))) < 0.005
+    assert np.linalg.norm(log['final'][:2] - L_PATH[-1]) < 0.002
+    assert abs(log['final'][2] - 0.10) < 0.003
+    assert log['state'][-1] == 'HOLD'
+
+
+def test_light_box_is_pushed_and_fixed_box_stays_under_the_force_limit():
+    path = np.array([[0.575, 0.08], [0.575, 0.28], [0.80, 0.28]])
+    light = run_closed_loop([((0.70, 0.28), (0.03, 0.03, 0.08), 0.2)], 14.0, path)
+    assert light['bodies'][0][0] > 0.75              # pushed along +x by more than 5 cm
+    assert max(light['force']) < 15.0
+    fixed = run_closed_loop([((0.70, 0.28), (0.03, 0.03, 0.08), 0.0)], 10.0, path)
+    assert max(fixed['force']) > 3.0                 # it did push
+    assert max(fixed['force']) < 15.0
+    assert 'BACKOFF' in fixed['state'] or 'HOLD' in fixed['state']
