@@ -140,8 +140,9 @@ class MotionIntention:
     @staticmethod
     def planner_verdict(intent: Intent, failure_reason: str) -> Intent:
         """Turn a planner's proof of unreachability of the task target into UNREACHABLE."""
-        proven = ('not connected' in failure_reason or 'goal in an inoperable cell' in failure_reason
-                  or 'goal outside the map' in failure_reason)
+        proven = any(text in failure_reason for text in (
+            'not connected', 'goal in an inoperable cell', 'goal outside the map'))
         if intent.mode == MOTION and proven:
-            return Intent(UNREACHABLE, intent.target, 0, f'task target unreachable: {failure_reason}')
+            return Intent(UNREACHABLE, intent.target, 0,
+                          f'task target unreachable: {failure_reason}')
         return intent

@@ -75,4 +75,5 @@ def test_planner_proof_of_unreachability():
     intent = MotionIntention(0.5).update(TARGET, PATH, [])
     verdict = MotionIntention.planner_verdict(intent, 'no path: start and goal are not connected')
     assert verdict.mode == UNREACHABLE
-    assert MotionIntention.planner_verdict(intent, 'no exact solution within 0.01 s').mode == MOTION
+    timeout = MotionIntention.planner_verdict(intent, 'no exact solution within 0.01 s')
+    assert timeout.mode == MOTION

@@ -39,8 +39,8 @@ def test_one_cell_corridor_is_followed_exactly():
     assert gg.path_is_clear(grid, result.path)
     assert result.path[0] == pytest.approx([5.5, 5.5])
     assert result.path[-1] == pytest.approx([34.5, 34.5])
-    # the corridor's length is 29 + 29 cells between the centres; a path cannot be shorter
-    assert 58.0 - 1e-6 <= result.length_cells <= 62.0
+    # 29 + 29 cells between the centres; cutting the corner inside the corridor saves < 1 cell
+    assert 57.0 <= result.length_cells <= 62.0
     assert result.operational_cost == pytest.approx(0.0)
 
 

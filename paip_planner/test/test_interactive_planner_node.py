@@ -1,0 +1,120 @@
+"""interactive_planner as an installed executable on a real ROS graph, on sim time."""
+import numpy as np
+import pytest
+from geometry_msgs.msg import Point32, PointStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from paip_msgs.msg import InteractionObject, MotionIntent, ObjectArray, PlannerStats
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from paip_planner import grid_geometry as gg
+
+pytestmark = pytest.mark.integration
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+ORIGIN = np.array([0.30, 0.05])
+RES = 0.0055
+N = 100
+START_XY = ORIGIN + np.array([10.5, 50.5]) * RES
+GOAL_XY = ORIGIN + np.array([90.5, 50.5]) * RES
+
+
+def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
+    msg = OccupancyGrid()
+    msg.header.frame_id = 'world'
+    msg.info.width = msg.info.height = N
+    msg.info.resolution = RES
+    msg.info.origin.position.x, msg.info.origin.position.y = float(ORIGIN[0]), float(ORIGIN[1])
+    msg.info.origin.orientation.w = 1.0
+    msg.data = values.astype(np.int8).ravel().tolist()
+    return msg
+
+
+def path_cells(msg: Path) -> np.ndarray:
+    xy = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
+    return (xy - ORIGIN) / RES
+
+
+def box_object(oid: int, state: int, centre_xy, half_m: float = 0.01) -> InteractionObject:
+    o = InteractionObject(id=oid, state=state, operable=True, trace=5.0)
+    o.centroid.x, o.centroid.y = float(centre_xy[0]), float(centre_xy[1])
+    for dx, dy in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+        o.footprint.points.append(Point32(x=float(centre_xy[0] + dx * half_m),
+                                          y=float(centre_xy[1] + dy * half_m), z=0.0))
+    return o
+
+
+def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
+    clock_pub = ros_graph.publisher(Clock, '/clock', 10)
+    sim = {'ns': 0}
+
+    def tick():
+        sim['ns'] += 5_000_000   # 5 ms of sim time per 5 ms wall tick: sim at about real time
+        msg = Clock()
+        msg.clock.sec, msg.clock.nanosec = divmod(sim['ns'], 1_000_000_000)
+        clock_pub.publish(msg)
+    ros_graph.node.create_timer(0.005, tick)
+
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    objects_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
+    ros_graph.start_executable('paip_planner', 'interactive_planner',
+                               params={'use_sim_time': True})
+    for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
+
+    free = np.zeros((N, N))
+    map_pub.publish(cost_map_msg(free))
+    odom = Odometry()
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(START_XY[0]), float(START_XY[1])
+    odom_pub.publish(odom)
+    goal = PointStamped()
+    goal.header.frame_id = 'world'
+    goal.point.x, goal.point.y = float(GOAL_XY[0]), float(GOAL_XY[1])
+    goal_pub.publish(goal)
+
+    # a valid path within a second (3 s allowed for this shared, noisy 2-core machine)
+    first = plans.wait_for(1, timeout=3.0, predicate=lambda m: len(m.poses) >= 2)[-1]
+    cells = path_cells(first)
+    assert gg.path_is_clear(free, cells)
+    assert np.allclose(cells[0], [10.5, 50.5], atol=1e-6)
+    assert np.allclose(cells[-1], [90.5, 50.5], atol=1e-6)
+    assert first.header.frame_id == 'world' and first.poses[0].pose.position.z == 0.10
+    assert len(cells) == 2    # straight line on an empty map
+
+    # a wall across the straight line, with a gap at the top: the path must change and avoid it
+    walled = np.zeros((N, N), dtype=np.int16)
+    walled[10:100, 50] = 100
+    map_pub.publish(cost_map_msg(walled))
+    grid = walled / 100.0
+
+    def detours(msg: Path) -> bool:
+        c = path_cells(msg)
+        return len(c) > 2 and gg.path_is_clear(grid, c)
+    plans.wait_for(1, timeout=5.0, predicate=detours)
+
+    # sim-time replan rate: about 50 Hz of the /clock we publish (wide band: noisy machine)
+    rate = stats.wait_for(1, timeout=5.0, predicate=lambda m: m.replans > 60)[-1].replan_rate_hz
+    assert 20.0 <= rate <= 55.0
+    assert stats.latest.exact
+
+    # an unmodelled object on the current path: intent PERCEPTION, target its centre
+    on_path = 0.5 * (ORIGIN + path_cells(plans.latest)[1] * RES) + 0.5 * START_XY
+    pool = ObjectArray()
+    pool.objects = [box_object(7, InteractionObject.UNMODELLED, on_path)]
+    objects_pub.publish(pool)
+    seen = intents.wait_for(1, timeout=5.0,
+                            predicate=lambda m: m.mode == MotionIntent.PERCEPTION)[-1]
+    assert seen.object_id == 7
+    assert np.allclose([seen.target.x, seen.target.y], on_path, atol=1e-9)
+    # modelled: back to the task target
+    pool.objects[0].state, pool.objects[0].trace = InteractionObject.MODELLED, 0.01
+    objects_pub.publish(pool)
+    back = intents.wait_for(1, timeout=5.0, predicate=lambda m: m.mode == MotionIntent.MOTION
+                            and m.header.stamp.sec * 1e9 + m.header.stamp.nanosec
+                            > seen.header.stamp.sec * 1e9 + seen.header.stamp.nanosec)[-1]
+    assert np.allclose([back.target.x, back.target.y], GOAL_XY, atol=1e-9)
