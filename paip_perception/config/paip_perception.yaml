@@ -1,0 +1,33 @@
+# Parameters of paip_perception (node tactile_estimator). Meanings and ranges: PARAMS in
+# paip_perception/tactile_estimator_node.py (ros2 param describe shows them too).
+/**:
+  ros__parameters:
+    workspace_min_xy: [0.3, 0.05]
+    workspace_max_xy: [0.85, 0.6]
+    grid_size: 100
+    frame_id: 'world'
+    publish_rate_hz: 20.0
+    theta_max: [400.0, 400.0, 20.0]
+    trace_conf: 25.0
+    min_samples: 30
+    force_noise_std_n: 0.2
+    prior_std_scale: 1.0
+    forgetting_factor: 1.0
+    velocity_deadband_m_s: 0.004
+    gate_sigma: 4.0
+    gate_warmup_samples: 30
+    max_consecutive_rejections: 20
+    stall_force_n: 21.0
+    stall_samples: 5
+    confidence_z: 2.0
+    reuse_angle_deg: 30.0
+    onset_skip_samples: 2
+    cluster_radius_m: 0.02
+    contact_association_m: 0.03
+    point_resolution_m: 0.003
+    max_points_per_object: 400
+    wall_margin_m: 0.006
+    shelf_hit_max_z_m: 0.005
+    unmodelled_prior_cost: 0.5
+    restart_jump_s: 1.0
+    warn_throttle_s: 2.0

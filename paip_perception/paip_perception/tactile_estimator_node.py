@@ -1,0 +1,256 @@
+"""ROS 2 node `tactile_estimator`: the thin layer over PerceptionCore.
+
+Subscribes the bridge's /paip/tactile, /paip/proximity and /paip/ee_odom, checks every frame
+(input_checks), feeds the core and publishes the memory pool (/paip/objects) and the observed
+grid (/paip/observed_grid), both reliable + transient local depth 1 so late joiners get the
+latest state, at publish_rate_hz. /joint_states is not needed: the EE twist the bridge
+publishes is J(q) q_dot already (see interaction.py). Service /paip/memory_pool/reset empties
+the pool and the grid.
+"""
+from __future__ import annotations
+
+import array
+from collections import Counter
+
+import numpy as np
+from geometry_msgs.msg import Point, Point32, Polygon, Pose
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+
+from paip_bringup.node_main import run_node
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_msgs.msg import InteractionObject, ObjectArray, ProximityArray, TactileArray
+from paip_perception.estimator import EstimatorConfig
+from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
+from paip_perception.interaction import InteractionConfig
+from paip_perception.memory_pool import PoolConfig
+from paip_perception.perception_core import ObjectView, PerceptionCore
+from paip_perception.workspace import Workspace
+
+PARAMS = [
+    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace corner (x, y), m; shared by all nodes.'),
+    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Opposite workspace corner (x, y), m.'),
+    ParamSpec('grid_size', 100, 'Cells along x of the workspace grid.', 8, 1000),
+    ParamSpec('frame_id', 'world', 'Fixed frame of every input and output.'),
+    ParamSpec('publish_rate_hz', 20.0, 'Rate of /paip/objects and /paip/observed_grid, Hz.',
+              0.5, 200.0),
+    ParamSpec('theta_max', [400.0, 400.0, 20.0],
+              'Capability limits [k N/m, c N s/m, f N]: reaching any one means inoperable.'),
+    ParamSpec('trace_conf', 25.0, 'T_conf: theta is MODELLED once Tr(P) <= this.', 1e-6, 1e9),
+    ParamSpec('min_samples', 30, 'Interaction pairs needed before convergence counts.', 3, 100000),
+    ParamSpec('force_noise_std_n', 0.2, 'Skin force noise std (floor of the residual std), N.',
+              1e-4, 100.0),
+    ParamSpec('prior_std_scale', 1.0, 'Prior std of theta as a multiple of theta_max.', 1e-3, 1e3),
+    ParamSpec('forgetting_factor', 1.0, 'RLS forgetting factor lambda (1: none).', 0.9, 1.0),
+    ParamSpec('velocity_deadband_m_s', 0.004,
+              'Pairs slower than this are not used (friction undefined at rest), m/s.', 0.0, 1.0),
+    ParamSpec('gate_sigma', 4.0, 'Outlier gate on the innovation, standard deviations.',
+              1.0, 1e9),
+    ParamSpec('gate_warmup_samples', 30, 'Pairs before the gate acts.', 0, 100000),
+    ParamSpec('max_consecutive_rejections', 20, 'Rejections in a row before the gate reopens.',
+              1, 100000),
+    ParamSpec('stall_force_n', 21.0,
+              'Constant term of the stall bound k_max dx + c_max dx_dot + this: force above it'
+              ' proves the object inoperable. Keep below the controller force limit, N.',
+              0.5, 1000.0),
+    ParamSpec('stall_samples', 5, 'Consecutive pairs above the stall bound to flag.', 1, 10000),
+    ParamSpec('confidence_z', 2.0, 'z of the lower bound that proves a limit before converging.',
+              0.0, 10.0),
+    ParamSpec('reuse_angle_deg', 30.0, 'A re-touch within this angle keeps the dx reference.',
+              0.0, 180.0),
+    ParamSpec('onset_skip_samples', 2, 'Pairs dropped after each contact onset (impact).', 0, 1000),
+    ParamSpec('cluster_radius_m', 0.02, 'A hit this close to an object point joins it, m.',
+              0.001, 0.5),
+    ParamSpec('contact_association_m', 0.03, 'A contact this close to an object touches it, m.',
+              0.001, 0.5),
+    ParamSpec('point_resolution_m', 0.003, 'Object points closer than this are merged, m.',
+              0.0, 0.1),
+    ParamSpec('max_points_per_object', 400, 'Cap on stored surface points per object.', 3, 100000),
+    ParamSpec('wall_margin_m', 0.006, 'Hits this close to the side walls / back are walls, m.',
+              0.0, 0.1),
+    ParamSpec('shelf_hit_max_z_m', 0.005, 'Hits below this height are the shelf, m.', -1.0, 1.0),
+    ParamSpec('unmodelled_prior_cost', 0.5, 'Operational cost published for UNMODELLED objects.',
+              0.0, 1.0),
+    ParamSpec('restart_jump_s', 1.0,
+              'A stamp this far back is a sim restart: the pool is cleared, s.', 0.0, 1e6),
+    ParamSpec('warn_throttle_s', 2.0, 'Minimum period of repeated input warnings, s.', 0.0, 3600.0),
+]
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class TactileEstimatorNode(Node):
+    """Memory pool and observed grid from the e-skin."""
+
+    def __init__(self) -> None:
+        super().__init__('tactile_estimator')
+        p = declare_parameters(self, PARAMS)
+        self.p = p
+        try:
+            self.workspace = Workspace.from_lists(p.workspace_min_xy, p.workspace_max_xy,
+                                                  p.grid_size)
+        except ValueError as error:
+            raise ParameterError(f'workspace refused: {error}') from None
+        if len(p.theta_max) != 3 or min(p.theta_max) <= 0:
+            raise ParameterError('parameter theta_max refused: needs 3 positive values')
+        self.core = PerceptionCore(
+            self.workspace,
+            PoolConfig(p.cluster_radius_m, p.contact_association_m, p.point_resolution_m,
+                       p.max_points_per_object, p.wall_margin_m, p.shelf_hit_max_z_m),
+            EstimatorConfig(tuple(p.theta_max), p.force_noise_std_n, p.prior_std_scale,
+                            p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
+                            p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
+                            p.min_samples, p.stall_force_n, p.stall_samples, p.confidence_z),
+            InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples),
+            unmodelled_prior_cost=p.unmodelled_prior_cost)
+        self.stamp_guards = {name: StampGuard(p.restart_jump_s) for name in ('tactile', 'proximity',
+                                                                      'ee')}
+        self.dropped: Counter = Counter()
+        self.objects_pub = self.create_publisher(ObjectArray, '/paip/objects', LATCHED)
+        self.grid_pub = self.create_publisher(OccupancyGrid, '/paip/observed_grid', LATCHED)
+        self.create_subscription(TactileArray, '/paip/tactile', self.on_tactile, 10)
+        self.create_subscription(ProximityArray, '/paip/proximity', self.on_proximity, 10)
+        self.create_subscription(Odometry, '/paip/ee_odom', self.on_odom, 10)
+        self.create_service(Trigger, '/paip/memory_pool/reset', self.on_reset)
+        self.create_timer(1.0 / p.publish_rate_hz, self.publish)
+        self.get_logger().info(
+            f'tactile_estimator: grid {self.workspace.width}x{self.workspace.height} at '
+            f'{self.workspace.resolution_m:.4f} m, T_conf {p.trace_conf}, publishing at '
+            f'{p.publish_rate_hz} Hz')
+
+    # ------------------------------------------------------------------ input
+    def _warn(self, topic: str, reasons: Counter) -> None:
+        """One throttled warning per topic naming what was dropped and why."""
+        if not reasons:
+            return
+        self.dropped.update({f'{topic}:{k}': v for k, v in reasons.items()})
+        text = ', '.join(f'{k} x{v}' for k, v in sorted(reasons.items()))
+        self.get_logger().warn(f'{topic}: dropped {text} (totals so far: '
+                               f'{sum(self.dropped.values())})',
+                               throttle_duration_sec=self.p.warn_throttle_s)
+
+    def _accept(self, topic: str, header) -> float | None:
+        """Stamp and frame checks; a restart clears the pool. None means: drop."""
+        if header.frame_id not in ('', self.p.frame_id):
+            self._warn(topic, Counter(wrong_frame=1))
+            return None
+        stamp = header.stamp.sec + header.stamp.nanosec * 1e-9
+        verdict = self.stamp_guards[topic].check(stamp)
+        if verdict == 'time_reset':
+            self.get_logger().warn(f'{topic}: time jumped back to {stamp:.3f} s: sim restart, '
+                                   'clearing the memory pool')
+            self.core.reset()
+            for name, guard in self.stamp_guards.items():
+                if name != topic:
+                    guard.last_s = None
+            return stamp
+        if verdict != 'ok':
+            self._warn(topic, Counter({verdict: 1}))
+            return None
+        return stamp
+
+    def on_odom(self, msg: Odometry) -> None:
+        """EE pose and twist."""
+        stamp = self._accept('ee', msg.header)
+        if stamp is None:
+            return
+        pos, lin, ang = msg.pose.pose.position, msg.twist.twist.linear, msg.twist.twist.angular
+        ee, reasons = check_ee(stamp, (pos.x, pos.y, pos.z), (lin.x, lin.y, lin.z),
+                               (ang.x, ang.y, ang.z))
+        self._warn('ee', reasons)
+        if ee is not None:
+            self.core.on_ee(ee)
+
+    def on_tactile(self, msg: TactileArray) -> None:
+        """Contacts into the pool's estimators."""
+        stamp = self._accept('tactile', msg.header)
+        if stamp is None:
+            return
+        elements = [(e.unit_id, e.in_contact,
+                     (e.contact_point.x, e.contact_point.y, e.contact_point.z),
+                     (e.normal.x, e.normal.y, e.normal.z), e.normal_force_n)
+                    for e in msg.elements]
+        frame, reasons = check_tactile(stamp, elements, self.workspace)
+        self._warn('tactile', reasons)
+        self.core.on_tactile(frame)
+
+    def on_proximity(self, msg: ProximityArray) -> None:
+        """Rays into the grid and the pool."""
+        stamp = self._accept('proximity', msg.header)
+        if stamp is None:
+            return
+        scan, reasons = check_proximity(
+            stamp, msg.unit_ids, np.asarray(msg.origins), np.asarray(msg.directions),
+            np.asarray(msg.ranges), msg.min_range_m, msg.max_range_m, self.workspace)
+        self._warn('proximity', reasons)
+        if scan is not None:
+            self.core.on_proximity(scan)
+
+    def on_reset(self, _request: Trigger.Request, response: Trigger.Response):
+        """Empty the pool and the grid."""
+        count = len(self.core.pool.objects)
+        self.core.reset()
+        for guard in self.stamp_guards.values():
+            guard.last_s = None
+        response.success = True
+        response.message = f'memory pool reset ({count} objects forgotten)'
+        self.get_logger().info(response.message)
+        return response
+
+    # ------------------------------------------------------------------ output
+    def publish(self) -> None:
+        """Publish the pool and the grid."""
+        stamp = self.get_clock().now().to_msg()
+        objects = ObjectArray()
+        objects.header.stamp = stamp
+        objects.header.frame_id = self.p.frame_id
+        objects.objects = [to_msg(view) for view in self.core.views()]
+        self.objects_pub.publish(objects)
+        self.grid_pub.publish(grid_msg(self.core.grid_data(), self.workspace, stamp,
+                                       self.p.frame_id))
+
+
+def to_msg(view: ObjectView) -> InteractionObject:
+    """One pool object as paip_msgs/InteractionObject."""
+    msg = InteractionObject()
+    msg.id = int(view.id)
+    msg.state = int(view.state)
+    cx, cy = (float(v) for v in view.centroid)
+    msg.pose = Pose()
+    msg.pose.position.x, msg.pose.position.y = cx, cy
+    msg.pose.orientation.w = 1.0
+    msg.centroid = Point(x=cx, y=cy, z=0.0)
+    msg.footprint = Polygon(points=[Point32(x=float(x), y=float(y), z=0.0)
+                                    for x, y in view.footprint])
+    msg.theta = [float(v) for v in view.theta]
+    msg.covariance = [float(v) for v in view.covariance]
+    msg.trace = float(view.trace)
+    msg.sample_count = int(view.samples)
+    msg.operable = bool(view.operable)
+    msg.fixed = False
+    msg.operational_cost = float(view.operational_cost)
+    return msg
+
+
+def grid_msg(grid: np.ndarray, workspace: Workspace, stamp, frame_id: str) -> OccupancyGrid:
+    """The int8 grid as OccupancyGrid, data assigned from the numpy buffer (fast path)."""
+    msg = OccupancyGrid()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.info.map_load_time = stamp
+    msg.info.resolution = float(workspace.resolution_m)
+    msg.info.width = int(workspace.width)
+    msg.info.height = int(workspace.height)
+    msg.info.origin.position.x = float(workspace.min_x_m)
+    msg.info.origin.position.y = float(workspace.min_y_m)
+    msg.info.origin.orientation.w = 1.0
+    msg.data = array.array('b', np.ascontiguousarray(grid, dtype=np.int8).tobytes())
+    return msg
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of `tactile_estimator`."""
+    return run_node(TactileEstimatorNode, args)

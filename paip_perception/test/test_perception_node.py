@@ -1,0 +1,129 @@
+"""The installed `tactile_estimator` node on a real DDS graph, fed by messages this test sends.
+
+A box face is seen by proximity, then pushed with a known theta (synthetic contact data,
+force noise 0.2 N): the pool must hold one object, MODELLED, theta within 10 %, and the grid
+must show it. Bad input (NaN, mismatched arrays, out-of-order stamps) must leave the node
+running. The reset service empties the pool.
+"""
+import math
+import pathlib
+import time
+
+import numpy as np
+import pytest
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_srvs.srv import Trigger
+
+from paip_msgs.msg import InteractionObject, ObjectArray, ProximityArray, TactileArray
+from paip_msgs.msg import TactileElement
+
+pytestmark = pytest.mark.integration
+
+CONFIG = pathlib.Path(__file__).resolve().parents[1] / 'config' / 'paip_perception.yaml'
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+THETA = (120.0, 15.0, 3.0)
+
+
+def stamp(msg, t):
+    msg.header.frame_id = 'world'
+    msg.header.stamp.sec = int(t)
+    msg.header.stamp.nanosec = int(round((t - int(t)) * 1e9)) % 1_000_000_000
+    return msg
+
+
+def proximity(t, xs, face_y, origin_y, nan=False, short=False):
+    msg = stamp(ProximityArray(), t)
+    n = len(xs)
+    origins, dirs, ranges = [], [], []
+    for x in xs:
+        origins += [x, origin_y, 0.1]
+        dirs += [0.0, 1.0, 0.0]
+        ranges.append(min(face_y - origin_y, 0.05))
+    if nan:
+        ranges[0] = math.nan
+    if short:
+        ranges = ranges[:-1]
+    msg.unit_ids = list(range(n))
+    msg.origins, msg.directions, msg.ranges = origins, dirs, ranges
+    msg.min_range_m, msg.max_range_m = 0.002, 0.05
+    return msg
+
+
+def odom(t, y, v):
+    msg = stamp(Odometry(), t)
+    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = 0.5, y, 0.1
+    msg.pose.pose.orientation.w = 1.0
+    msg.twist.twist.linear.y = v
+    return msg
+
+
+def tactile(t, y, force):
+    msg = stamp(TactileArray(), t)
+    msg.unit_count = 32
+    if force is not None:
+        e = TactileElement(unit_id=3, link_name='lbr_iiwa_link_7', in_contact=True,
+                           normal_force_n=float(force))
+        e.contact_point.x, e.contact_point.y, e.contact_point.z = 0.5, y, 0.1
+        e.normal.y = -1.0
+        msg.elements = [e]
+    return msg
+
+
+def modelled_ok(msg):
+    return (len(msg.objects) == 1 and msg.objects[0].state == InteractionObject.MODELLED
+            and np.allclose(msg.objects[0].theta, THETA, rtol=0.10))
+
+
+def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
+    node = ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG)
+    objects = ros_graph.subscribe(ObjectArray, '/paip/objects', LATCHED)
+    grids = ros_graph.subscribe(OccupancyGrid, '/paip/observed_grid', LATCHED)
+    prox_pub = ros_graph.publisher(ProximityArray, '/paip/proximity', 50)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom', 50)
+    tact_pub = ros_graph.publisher(TactileArray, '/paip/tactile', 50)
+    for topic in ('/paip/proximity', '/paip/ee_odom', '/paip/tactile'):
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
+    objects.wait_for(1, timeout=20.0)
+
+    xs = np.linspace(0.48, 0.52, 12)
+    for k in range(3):
+        prox_pub.publish(proximity(0.01 * (k + 1), xs, 0.30, 0.27))
+    objects.wait_for(1, timeout=10.0, predicate=lambda m: len(m.objects) == 1
+                     and m.objects[0].state == InteractionObject.UNMODELLED)
+
+    # bad input: NaN ray, mismatched arrays, an out-of-order stamp
+    prox_pub.publish(proximity(0.05, xs, 0.30, 0.27, nan=True))
+    prox_pub.publish(proximity(0.06, xs, 0.30, 0.27, short=True))
+    prox_pub.publish(proximity(0.001, xs, 0.30, 0.27))
+
+    rng = np.random.default_rng(0)
+    y, rate = 0.29, 240.0
+    for i in range(720):
+        t = 0.1 + i / rate
+        v = 0.02 + 0.015 * math.sin(2 * math.pi * i / rate)
+        y += v / rate
+        force = None
+        if y >= 0.30:
+            dx = y - 0.30
+            force = THETA[0] * dx + THETA[1] * v + THETA[2] + rng.normal(0.0, 0.2)
+        odom_pub.publish(odom(t, y, v))
+        tact_pub.publish(tactile(t, y, force))
+        time.sleep(0.002)   # pacing so that depth-10 reliable queues are not overrun
+    msgs = objects.wait_for(1, timeout=20.0, predicate=modelled_ok)
+    obj = msgs[-1].objects[0]
+    assert obj.operable and 0.0 < obj.operational_cost < 1.0
+    assert obj.trace <= 25.0 and obj.sample_count >= 30
+    assert obj.centroid.y > 0.32          # it moved with the push (face pushed ~6 cm)
+
+    grid = grids.wait_for(1, timeout=10.0)[-1]
+    assert (grid.info.width, grid.info.height) == (100, 100)
+    data = np.array(grid.data, dtype=np.int8).reshape(100, 100)
+    assert (data == 100).any() and (data == 0).any() and (data == -1).any()
+    assert node.returncode is None
+    assert 'dropped' in node.output()
+
+    response = ros_graph.call_service(Trigger, '/paip/memory_pool/reset', Trigger.Request())
+    assert response.success
+    objects.wait_for(1, timeout=10.0, predicate=lambda m: len(m.objects) == 0)
