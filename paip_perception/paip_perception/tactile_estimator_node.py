@@ -30,7 +30,7 @@ from paip_perception.perception_core import ObjectView, PerceptionCore
 from paip_perception.workspace import Workspace
 
 PARAMS = [
-    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace corner (x, y), m; shared by all nodes.'),
+    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace corner (x, y), m; shared by all.'),
     ParamSpec('workspace_max_xy', [0.85, 0.60], 'Opposite workspace corner (x, y), m.'),
     ParamSpec('grid_size', 100, 'Cells along x of the workspace grid.', 8, 1000),
     ParamSpec('frame_id', 'world', 'Fixed frame of every input and output.'),
@@ -60,7 +60,8 @@ PARAMS = [
               0.0, 10.0),
     ParamSpec('reuse_angle_deg', 30.0, 'A re-touch within this angle keeps the dx reference.',
               0.0, 180.0),
-    ParamSpec('onset_skip_samples', 2, 'Pairs dropped after each contact onset (impact).', 0, 1000),
+    ParamSpec('onset_skip_samples', 2, 'Pairs dropped after each contact onset (impact).',
+              0, 1000),
     ParamSpec('cluster_radius_m', 0.02, 'A hit this close to an object point joins it, m.',
               0.001, 0.5),
     ParamSpec('contact_association_m', 0.03, 'A contact this close to an object touches it, m.',
@@ -75,7 +76,8 @@ PARAMS = [
               0.0, 1.0),
     ParamSpec('restart_jump_s', 1.0,
               'A stamp this far back is a sim restart: the pool is cleared, s.', 0.0, 1e6),
-    ParamSpec('warn_throttle_s', 2.0, 'Minimum period of repeated input warnings, s.', 0.0, 3600.0),
+    ParamSpec('warn_throttle_s', 2.0, 'Minimum period of repeated input warnings, s.',
+              0.0, 3600.0),
 ]
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -106,8 +108,8 @@ class TactileEstimatorNode(Node):
                             p.min_samples, p.stall_force_n, p.stall_samples, p.confidence_z),
             InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples),
             unmodelled_prior_cost=p.unmodelled_prior_cost)
-        self.stamp_guards = {name: StampGuard(p.restart_jump_s) for name in ('tactile', 'proximity',
-                                                                      'ee')}
+        self.stamp_guards = {name: StampGuard(p.restart_jump_s)
+                             for name in ('tactile', 'proximity', 'ee')}
         self.dropped: Counter = Counter()
         self.objects_pub = self.create_publisher(ObjectArray, '/paip/objects', LATCHED)
         self.grid_pub = self.create_publisher(OccupancyGrid, '/paip/observed_grid', LATCHED)
