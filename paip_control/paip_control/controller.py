@@ -21,6 +21,8 @@ from paip_control.safety import (
 )
 
 MAX_CYCLE_DT_S = 0.05
+JUMP_RAD = 0.1               # a joint moving more than this between two states: a reset
+MAX_JOINT_SPEED_RAD_S = 10.0  # the URDF's joint velocity limit
 
 
 @dataclass
@@ -102,6 +104,7 @@ class ImpedanceController:
         self._contact = NO_CONTACT
         self._contact_time_s: float | None = None
         self._last_time_s: float | None = None
+        self._last_q: np.ndarray | None = None
 
     def set_plan(self, points_xy: np.ndarray, now_s: float) -> None:
         """A new plan (N x 2 points in the shelf plane, N = 0 means stop) received at now_s."""
@@ -126,6 +129,14 @@ class ImpedanceController:
         self._contact = NO_CONTACT
         self._contact_time_s = None
         self._last_time_s = None
+        self._last_q = None
+
+    def _jumped(self, q: np.ndarray, dt_s: float) -> bool:
+        """Joints moved further than the arm can move in dt (the simulation was reset)."""
+        if self._last_q is None:
+            return False
+        reach = max(JUMP_RAD, MAX_JOINT_SPEED_RAD_S * dt_s)
+        return bool(np.max(np.abs(np.asarray(q) - self._last_q)) > reach)
 
     def _hold_reason(self, now_s: float, at_end: bool) -> str:
         cfg = self.config
@@ -141,8 +152,10 @@ class ImpedanceController:
 
     def update(self, q: np.ndarray, qd: np.ndarray, now_s: float) -> CycleResult:
         """Compute this cycle's torque from a validated joint state measured at now_s."""
-        if self._last_time_s is not None and now_s < self._last_time_s:
-            self.reset()
+        if self._last_time_s is not None and (now_s < self._last_time_s
+                                              or self._jumped(q, now_s - self._last_time_s)):
+            self.reset()   # time went back or the arm was put elsewhere: a new episode
+        self._last_q = np.asarray(q, dtype=float).copy()
         dt = 0.0 if self._last_time_s is None else min(now_s - self._last_time_s,
                                                        MAX_CYCLE_DT_S)
         self._last_time_s = now_s

@@ -158,6 +158,7 @@ class ImpedanceControllerNode(Node):
         self._latency_s: deque[float] = deque(maxlen=LATENCY_WINDOW)
         self._cycles = 0
         self._rejected = 0
+        self._warned: dict[str, float] = {}
         self._last_state_wall = time.monotonic()
         self._effort_pub = self.create_publisher(Float64MultiArray, '/paip/effort_command', 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -169,30 +170,34 @@ class ImpedanceControllerNode(Node):
             self.create_timer(1.0 / p.control_rate_hz, self._on_timer)
         self.create_timer(1.0, self._watchdog, clock=_steady_clock())
         self.get_logger().info(
-            f'impedance_controller up: trigger {p.trigger}, K {list(gains.stiffness_n_m)} N/m, '
+            f'impedance_controller up: trigger {p.trigger}, K {p.stiffness_n_m} N/m, '
             f'speed {p.speed_m_s} m/s, force limit {p.force_limit_n} N')
 
     def close(self) -> None:
         """Release the kinematics client (called by run_node on shutdown)."""
         self.model.close()
 
-    def _warn(self, text: str) -> None:
+    def _warn(self, kind: str, text: str) -> None:
+        """Count a refused input and warn, at most once per WARN_PERIOD_S for each kind."""
         self._rejected += 1
-        self.get_logger().warning(text, throttle_duration_sec=WARN_PERIOD_S)
+        now = time.monotonic()
+        if now - self._warned.get(kind, -np.inf) >= WARN_PERIOD_S:
+            self._warned[kind] = now
+            self.get_logger().warning(text)
 
     def _on_joint_state(self, msg: JointState) -> None:
         t_in = time.perf_counter()
         checked = order_joint_state(list(msg.name), msg.position, msg.velocity,
                                     self.model.joint_names)
         if isinstance(checked, str):
-            self._warn(f'joint state refused ({checked}): no command from it')
+            self._warn(checked, f'joint state refused ({checked}): no command from it')
             return
         stamp = _stamp_s(msg.header.stamp)
         if self._last_stamp_s is not None and stamp < self._last_stamp_s - 0.5:
             self.get_logger().info('sim time went back: new episode, reference reset')
         elif self._last_stamp_s is not None and stamp <= self._last_stamp_s:
-            self._warn(f'joint state stamp {stamp:.4f} s not after {self._last_stamp_s:.4f} s:'
-                       ' ignored')
+            self._warn('stamp', f'joint state stamp {stamp:.4f} s not after '
+                       f'{self._last_stamp_s:.4f} s: ignored')
             return
         self._last_stamp_s = stamp
         self._last_state_wall = time.monotonic()
@@ -215,7 +220,7 @@ class ImpedanceControllerNode(Node):
         result = self.controller.update(q, qd, stamp)
         tau = result.command.tau
         if not np.all(np.isfinite(tau)):
-            self._warn('computed torque is not finite: no command')
+            self._warn('torque', 'computed torque is not finite: no command')
             return
         out = np.zeros(len(index))
         out[index] = tau
@@ -240,10 +245,11 @@ class ImpedanceControllerNode(Node):
         points = [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]
         xy = np.asarray(points, dtype=float).reshape(-1, 2)
         if not np.all(np.isfinite(xy)):
-            self._warn('plan with non-finite points refused')
+            self._warn('plan', 'plan with non-finite points refused')
             return
         if msg.header.frame_id not in ('', 'world'):
-            self._warn(f"plan in frame '{msg.header.frame_id}' refused: expected 'world'")
+            self._warn('frame',
+                       f"plan in frame '{msg.header.frame_id}' refused: expected 'world'")
             return
         now = self._last_stamp_s if self._last_stamp_s is not None else 0.0
         self.controller.set_plan(xy, now)

@@ -13,13 +13,13 @@ adds in the cycles the stop takes.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Sequence
 
 import numpy as np
 
 
-class ControlState(str, Enum):
+class ControlState(StrEnum):
     """What the controller is doing, as reported on diagnostics."""
 
     HOLD = 'HOLD'          # no plan, plan empty or stale, or at the end of the plan

@@ -50,7 +50,8 @@ class ArmSim:
         return body
 
     def body_xy(self, body: int) -> np.ndarray:
-        return np.asarray(p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0][:2])
+        pose = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        return np.asarray(pose[0][:2])
 
     def joints(self) -> tuple[np.ndarray, np.ndarray]:
         states = p.getJointStates(self.robot, range(7), physicsClientId=self.client)
