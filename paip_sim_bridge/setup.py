@@ -13,6 +13,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/scenarios', glob('scenarios/*.yaml') + glob('scenarios/*.json')),
+        ('share/ament_index/resource_index/paip_verbs', ['resource/paip_verbs/' + PACKAGE]),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -22,6 +24,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'sim_bridge = paip_sim_bridge.sim_bridge_node:main',
+            'bench_bridge = paip_sim_bridge.bench_bridge:main',
         ],
     },
 )

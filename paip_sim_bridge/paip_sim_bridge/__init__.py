@@ -1,1 +1,4 @@
-"""PyBullet cabinet world, e-skin emulation and scenario generator: the simulated arm and world PaiP reaches into."""
+"""PyBullet cabinet world, e-skin emulation and scenario generator.
+
+The simulated arm and world PaiP reaches into.
+"""

@@ -1,0 +1,439 @@
+"""Cabinet scenarios: what objects stand where, with which true theta, and where the targets are.
+
+A scenario is plain data (no PyBullet), so that it can be generated from a seed, written to YAML
+or JSON, edited by hand and loaded back. The generator draws everything from one
+``numpy.random.Generator`` seeded by the scenario seed and rounds every number it stores, so the
+same seed gives the same scenario byte for byte (``to_yaml`` / ``to_json`` identical).
+
+Object model (true theta by construction): a movable object answers a planar push with
+F = k (p - p_rest) + c v + f sign(v). The world applies -k (p - p_rest) - c v as an external force
+every physics step and sets the friction so that mu m g = f. A fixed object is a static body.
+"""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+import yaml
+
+SHAPES = ('box', 'cylinder', 'bottle', 'irregular')
+THETA_MAX = (400.0, 400.0, 20.0)
+GRAVITY_M_S2 = 9.81
+PHYSICS_DT_S = 1.0 / 240.0
+DECIMALS = 5
+WORKSPACE_MIN_XY = (0.30, 0.05)
+WORKSPACE_MAX_XY = (0.85, 0.60)
+HOME_EE_XY = (0.575, 0.08)
+# Shadow of the arm at home below the tallest object (0.245 m), found by casting down at it,
+# dilated by 1 cm: generated objects stay out of it so the arm never starts inside one.
+HOME_KEEPOUT = ((0.50, 0.0), (0.68, 0.0), (0.68, 0.19), (0.50, 0.19))
+# Targets stay where the arm can put its control point without touching the cabinet: its
+# wrist is 0.09 m in radius, and near the front corners its elbow swings into the side walls.
+TARGET_MARGIN_SIDES_M = 0.09
+TARGET_MARGIN_FRONT_M = 0.15
+TARGET_MARGIN_BACK_M = 0.09
+WALL_CLEARANCE_M = 0.01
+OBJECT_GAP_M = 0.004
+CIRCLE_SEGMENTS = 16
+MIN_HEIGHT_M = 0.15
+MAX_HEIGHT_M = 0.24
+INOPERABLE_PROBABILITY = 0.3
+TARGET_IN_OBJECT_PROBABILITY = 0.5
+SCHEMA_VERSION = 1
+MAX_FRICTION_COEFFICIENT = 8.0
+
+
+class ScenarioError(ValueError):
+    """A scenario (file or request) is malformed or cannot be generated."""
+
+
+@dataclass
+class ObjectSpec:
+    """One object on the shelf. Positions in world (m); the object stands on the shelf (z = 0).
+
+    dims: box [size_x, size_y, height]; cylinder and bottle [radius, height];
+    irregular [height] with ``vertices`` the footprint polygon (object frame, counter-clockwise,
+    convex) that is extruded to a prism.
+    """
+
+    id: int
+    shape: str
+    xy: list[float]
+    yaw: float
+    dims: list[float]
+    mass_kg: float
+    theta: list[float]
+    fixed: bool = False
+    vertices: list[list[float]] = field(default_factory=list)
+    contact_stiffness: float = 3.0e4
+    contact_damping: float = 300.0
+
+    @property
+    def height_m(self) -> float:
+        """Height of the object above the shelf."""
+        return float(self.dims[-1])
+
+    def operable(self) -> bool:
+        """True when the arm may push it: movable and every theta component below theta_max."""
+        return (not self.fixed) and all(t < m for t, m in zip(self.theta, THETA_MAX))
+
+    def operational_cost(self) -> float:
+        """D = mean(theta / theta_max), 1 when inoperable (paper eq. 5)."""
+        if not self.operable():
+            return 1.0
+        return float(np.mean(np.asarray(self.theta) / np.asarray(THETA_MAX)))
+
+    def local_footprint(self) -> np.ndarray:
+        """Footprint polygon in the object frame, (N, 2), counter-clockwise."""
+        if self.shape == 'box':
+            hx, hy = self.dims[0] / 2.0, self.dims[1] / 2.0
+            return np.array([[-hx, -hy], [hx, -hy], [hx, hy], [-hx, hy]])
+        if self.shape in ('cylinder', 'bottle'):
+            angles = np.linspace(0.0, 2.0 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
+            return self.dims[0] * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+        if self.shape == 'irregular':
+            return np.asarray(self.vertices, dtype=float)
+        raise ScenarioError(f'object {self.id}: unknown shape {self.shape!r}')
+
+    def footprint(self, xy: np.ndarray | None = None, yaw: float | None = None) -> np.ndarray:
+        """Footprint polygon in world at the given (default: rest) planar pose, (N, 2)."""
+        xy = np.asarray(self.xy if xy is None else xy, dtype=float)
+        yaw = self.yaw if yaw is None else yaw
+        c, s = math.cos(yaw), math.sin(yaw)
+        rot = np.array([[c, -s], [s, c]])
+        return self.local_footprint() @ rot.T + xy
+
+
+@dataclass
+class Scenario:
+    """A whole cabinet: objects, task targets (world, m) and how it was made."""
+
+    seed: int = 0
+    name: str = ''
+    workspace_min_xy: list[float] = field(default_factory=lambda: list(WORKSPACE_MIN_XY))
+    workspace_max_xy: list[float] = field(default_factory=lambda: list(WORKSPACE_MAX_XY))
+    objects: list[ObjectSpec] = field(default_factory=list)
+    targets: list[list[float]] = field(default_factory=list)
+    fixed_probability: float = 0.0
+    fill_ratio: float = 0.0
+    shapes: list[str] = field(default_factory=lambda: list(SHAPES))
+    schema_version: int = SCHEMA_VERSION
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain, ordered dictionary (what the YAML and JSON files hold)."""
+        return asdict(self)
+
+    def to_yaml(self) -> str:
+        """YAML text; identical for identical scenarios."""
+        return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None,
+                              width=99)
+
+    def to_json(self) -> str:
+        """JSON text; identical for identical scenarios."""
+        return json.dumps(self.to_dict(), indent=1)
+
+    def save(self, path: str | pathlib.Path) -> None:
+        """Write to .yaml/.yml or .json (chosen by the suffix)."""
+        path = pathlib.Path(path)
+        text = self.to_json() if path.suffix == '.json' else self.to_yaml()
+        path.write_text(text)
+
+    def achieved_fill_ratio(self) -> float:
+        """Fraction of the workspace area the object footprints cover."""
+        area = sum(polygon_area(o.footprint()) for o in self.objects)
+        size = np.asarray(self.workspace_max_xy) - np.asarray(self.workspace_min_xy)
+        return float(area / (size[0] * size[1]))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Scenario:
+        """Build and validate a scenario from a dictionary (hand-written files included)."""
+        if not isinstance(data, dict):
+            raise ScenarioError('a scenario must be a mapping')
+        known = set(cls.__dataclass_fields__)
+        unknown = set(data) - known
+        if unknown:
+            raise ScenarioError(f'unknown scenario keys: {sorted(unknown)}')
+        objects = [_object_from_dict(i, o) for i, o in enumerate(data.get('objects', []))]
+        fields = {k: v for k, v in data.items() if k != 'objects'}
+        scenario = cls(**fields, objects=objects)
+        validate(scenario)
+        return scenario
+
+
+def _object_from_dict(index: int, data: dict[str, Any]) -> ObjectSpec:
+    """One object from a file; ``id`` defaults to its index, theta of fixed to theta_max."""
+    data = dict(data)
+    data.setdefault('id', index)
+    data.setdefault('yaw', 0.0)
+    if data.get('fixed') and 'theta' not in data:
+        data['theta'] = list(THETA_MAX)
+    if 'mass_kg' not in data:
+        data['mass_kg'] = 1.0
+    known = set(ObjectSpec.__dataclass_fields__)
+    unknown = set(data) - known
+    if unknown:
+        raise ScenarioError(f'object {index}: unknown keys {sorted(unknown)}')
+    try:
+        obj = ObjectSpec(**data)
+    except TypeError as error:
+        raise ScenarioError(f'object {index}: {error}') from None
+    obj.xy = [float(v) for v in obj.xy]
+    obj.dims = [float(v) for v in obj.dims]
+    obj.theta = [float(v) for v in obj.theta]
+    return obj
+
+
+def validate(scenario: Scenario) -> None:
+    """Refuse what the world cannot build: bad shapes, sizes, masses, theta, targets."""
+    ids = [o.id for o in scenario.objects]
+    if len(set(ids)) != len(ids):
+        raise ScenarioError(f'object ids must be unique, got {ids}')
+    expected_dims = {'box': 3, 'cylinder': 2, 'bottle': 2, 'irregular': 1}
+    for o in scenario.objects:
+        if o.shape not in SHAPES:
+            raise ScenarioError(f'object {o.id}: shape {o.shape!r} is not one of {SHAPES}')
+        if len(o.xy) != 2 or len(o.theta) != 3 or len(o.dims) != expected_dims[o.shape]:
+            raise ScenarioError(
+                f'object {o.id}: needs xy[2], theta[3] and dims[{expected_dims[o.shape]}]')
+        values = [*o.xy, o.yaw, *o.dims, o.mass_kg, *o.theta]
+        if not all(math.isfinite(v) for v in values):
+            raise ScenarioError(f'object {o.id}: non-finite value')
+        if min(o.dims) <= 0.0 or o.mass_kg <= 0.0 or min(o.theta) < 0.0:
+            raise ScenarioError(f'object {o.id}: dims and mass must be > 0, theta >= 0')
+        if o.shape == 'irregular' and len(o.vertices) < 3:
+            raise ScenarioError(f'object {o.id}: an irregular object needs >= 3 vertices')
+    for t in scenario.targets:
+        if len(t) != 3 or not all(math.isfinite(v) for v in t):
+            raise ScenarioError(f'target {t}: needs 3 finite coordinates')
+    if not 1 <= len(scenario.targets) <= 3:
+        raise ScenarioError(f'a scenario needs 1 to 3 targets, got {len(scenario.targets)}')
+
+
+def load(path: str | pathlib.Path) -> Scenario:
+    """Read a scenario from a YAML (.yaml/.yml) or JSON (.json) file."""
+    path = pathlib.Path(path)
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ScenarioError(f'cannot read scenario file {path}: {error}') from None
+    try:
+        data = json.loads(text) if path.suffix == '.json' else yaml.safe_load(text)
+    except (json.JSONDecodeError, yaml.YAMLError) as error:
+        raise ScenarioError(f'{path}: not valid {path.suffix[1:]}: {error}') from None
+    return Scenario.from_dict(data)
+
+
+# ---------------------------------------------------------------- geometry helpers
+
+def polygon_area(polygon: np.ndarray) -> float:
+    """Area of a simple polygon (shoelace)."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def convex_overlap(a: np.ndarray, b: np.ndarray, gap: float = 0.0) -> bool:
+    """True when two convex polygons come closer than ``gap`` (separating-axis test)."""
+    for poly in (a, b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        normals = np.stack([edges[:, 1], -edges[:, 0]], axis=1)
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        pa, pb = a @ normals.T, b @ normals.T
+        if np.any((pa.min(0) > pb.max(0) + gap) | (pb.min(0) > pa.max(0) + gap)):
+            return False
+    return True
+
+
+def point_in_convex(point: np.ndarray, polygon: np.ndarray, margin: float = 0.0) -> bool:
+    """True when the point lies inside the convex CCW polygon, ``margin`` m deep at least."""
+    edges = np.roll(polygon, -1, axis=0) - polygon
+    rel = point - polygon
+    cross = edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0]
+    return bool(np.all(cross / np.linalg.norm(edges, axis=1) >= margin))
+
+
+def _convex_hull(points: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull (monotone chain)."""
+    pts = sorted(map(tuple, points))
+
+    def half(seq: list) -> list:
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+# ---------------------------------------------------------------- generator
+
+@dataclass(frozen=True)
+class GeneratorConfig:
+    """What the generator is asked for (the LoadScenario request and the node parameters)."""
+
+    seed: int = 0
+    object_count: int = 6
+    fixed_probability: float = 0.1
+    target_count: int = 1
+    shapes: tuple[str, ...] = SHAPES
+    fill_ratio: float = 0.0
+    ee_height_m: float = 0.10
+    workspace_min_xy: tuple[float, float] = WORKSPACE_MIN_XY
+    workspace_max_xy: tuple[float, float] = WORKSPACE_MAX_XY
+
+
+def _r(value: float) -> float:
+    """Round what the scenario stores, so text output is reproducible and short."""
+    return round(float(value), DECIMALS)
+
+
+def draw_theta(rng: np.random.Generator) -> tuple[list[float], float]:
+    """Theta and mass of a movable object: operable, or (30 %) inoperable in one component.
+
+    Operable: k ~ U(10, 350) N/m, c ~ U(5, 300) N s/m, f ~ U(1, 15) N. Inoperable: one component
+    (chosen uniformly) drawn in [1.05, 2] x theta_max instead. Mass ~ U(0.3, 2.0) kg, raised to
+    at least c dt / 0.5 so that the explicit damping force stays stable at 240 Hz, and to
+    f / (mu_max g) so that the friction coefficient mu = f / (m g) stays below mu_max (Bullet
+    clamps combined friction at 10).
+    """
+    theta = [rng.uniform(10.0, 350.0), rng.uniform(5.0, 300.0), rng.uniform(1.0, 15.0)]
+    if rng.random() < INOPERABLE_PROBABILITY:
+        i = int(rng.integers(0, 3))
+        theta[i] = rng.uniform(1.05, 2.0) * THETA_MAX[i]
+    mass = max(rng.uniform(0.3, 2.0), 2.0 * theta[1] * PHYSICS_DT_S,
+               theta[2] / (MAX_FRICTION_COEFFICIENT * GRAVITY_M_S2))
+    return [_r(t) for t in theta], _r(mass)
+
+
+def _draw_shape_dims(rng: np.random.Generator, shape: str, scale: float
+                     ) -> tuple[list[float], list[list[float]]]:
+    """Dimensions of one object, footprint sizes scaled by ``scale``."""
+    height = rng.uniform(MIN_HEIGHT_M, MAX_HEIGHT_M)
+    if shape == 'box':
+        sx, sy = rng.uniform(0.04, 0.11, size=2) * scale
+        return [_r(sx), _r(sy), _r(height)], []
+    if shape in ('cylinder', 'bottle'):
+        radius = rng.uniform(0.025, 0.055) * scale
+        return [_r(radius), _r(height)], []
+    angles = np.sort(rng.uniform(0.0, 2.0 * math.pi, size=7))
+    radii = rng.uniform(0.025, 0.065, size=7) * scale
+    hull = _convex_hull(np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1))
+    if len(hull) < 3 or polygon_area(hull) < 1e-4:
+        hull = np.array([[-0.03, -0.03], [0.03, -0.03], [0.0, 0.03]]) * scale
+    hull -= hull.mean(axis=0)
+    return [_r(height)], [[_r(x), _r(y)] for x, y in hull]
+
+
+def _free_of(poly: np.ndarray, placed: list[np.ndarray], lo: np.ndarray, hi: np.ndarray,
+             keepout: np.ndarray) -> bool:
+    """The footprint fits: inside the workspace, off the arm at home, apart from the others."""
+    if np.any(poly.min(0) < lo + WALL_CLEARANCE_M) or np.any(poly.max(0) > hi - WALL_CLEARANCE_M):
+        return False
+    if convex_overlap(poly, keepout):
+        return False
+    return not any(convex_overlap(poly, other, OBJECT_GAP_M) for other in placed)
+
+
+def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
+                   attempts: int = 300) -> list[ObjectSpec] | None:
+    """Rejection-sample non-overlapping objects; None when one cannot be placed."""
+    lo, hi = np.asarray(cfg.workspace_min_xy), np.asarray(cfg.workspace_max_xy)
+    keepout = np.asarray(HOME_KEEPOUT)
+    objects: list[ObjectSpec] = []
+    placed: list[np.ndarray] = []
+    for index in range(cfg.object_count):
+        shape = cfg.shapes[int(rng.integers(0, len(cfg.shapes)))]
+        dims, vertices = _draw_shape_dims(rng, shape, scale)
+        fixed = bool(rng.random() < cfg.fixed_probability)
+        theta, mass = draw_theta(rng)
+        if fixed:
+            theta = list(THETA_MAX)
+        stiffness = _r(math.exp(rng.uniform(math.log(1.5e4), math.log(6e4))))
+        obj = ObjectSpec(id=index, shape=shape, xy=[0.0, 0.0], yaw=0.0, dims=dims,
+                         mass_kg=mass, theta=theta, fixed=fixed, vertices=vertices,
+                         contact_stiffness=stiffness, contact_damping=_r(0.01 * stiffness))
+        for _ in range(attempts):
+            obj.xy = [_r(v) for v in rng.uniform(lo, hi)]
+            obj.yaw = _r(rng.uniform(-math.pi, math.pi))
+            poly = obj.footprint()
+            if _free_of(poly, placed, lo, hi, keepout):
+                break
+        else:
+            return None
+        objects.append(obj)
+        placed.append(obj.footprint())
+    return objects
+
+
+def _fill_scale(rng: np.random.Generator, cfg: GeneratorConfig) -> float:
+    """Footprint scale that makes the mean object area fill ``fill_ratio`` of the workspace."""
+    if cfg.fill_ratio <= 0.0:
+        return 1.0
+    size = np.asarray(cfg.workspace_max_xy) - np.asarray(cfg.workspace_min_xy)
+    mean_area = {'box': 0.075 ** 2, 'cylinder': math.pi * 0.04 ** 2,
+                 'bottle': math.pi * 0.04 ** 2, 'irregular': 0.0035}
+    typical = float(np.mean([mean_area[s] for s in cfg.shapes]))
+    wanted = cfg.fill_ratio * size[0] * size[1] / cfg.object_count
+    return float(np.clip(math.sqrt(wanted / typical), 0.5, 3.0))
+
+
+def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
+                  objects: list[ObjectSpec]) -> list[list[float]]:
+    """1 to 3 targets in the clutter: half the time in a movable object, never in a fixed one."""
+    lo = np.asarray(cfg.workspace_min_xy) + [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_FRONT_M]
+    hi = np.asarray(cfg.workspace_max_xy) - [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_BACK_M]
+    movable = [o for o in objects if not o.fixed]
+    fixed = [o.footprint() for o in objects if o.fixed]
+    targets: list[list[float]] = []
+    for _ in range(cfg.target_count):
+        for _ in range(1000):
+            if movable and rng.random() < TARGET_IN_OBJECT_PROBABILITY:
+                obj = movable[int(rng.integers(0, len(movable)))]
+                point = np.asarray(obj.xy) + rng.uniform(-0.01, 0.01, size=2)
+            else:
+                point = rng.uniform(lo, hi)
+            point = np.clip(point, lo, hi)
+            if not any(point_in_convex(point, f, -0.02) for f in fixed) and all(
+                    np.linalg.norm(point - np.asarray(t[:2])) > 0.05 for t in targets):
+                break
+        else:
+            raise ScenarioError('could not place the targets away from the fixed objects')
+        targets.append([_r(point[0]), _r(point[1]), _r(cfg.ee_height_m)])
+    return targets
+
+
+def generate(cfg: GeneratorConfig) -> Scenario:
+    """A random cabinet from a seed: same config, same scenario (byte for byte)."""
+    if not 1 <= cfg.object_count <= 15:
+        raise ScenarioError(f'object_count must be 1 to 15, got {cfg.object_count}')
+    if not 1 <= cfg.target_count <= 3:
+        raise ScenarioError(f'target_count must be 1 to 3, got {cfg.target_count}')
+    if not 0.0 <= cfg.fixed_probability <= 1.0 or not 0.0 <= cfg.fill_ratio <= 1.0:
+        raise ScenarioError('fixed_probability and fill_ratio must lie in [0, 1]')
+    shapes = tuple(cfg.shapes) or SHAPES
+    bad = [s for s in shapes if s not in SHAPES]
+    if bad:
+        raise ScenarioError(f'unknown shapes {bad}; allowed: {SHAPES}')
+    cfg = GeneratorConfig(**{**asdict(cfg), 'shapes': shapes})
+    rng = np.random.default_rng(cfg.seed)
+    scale = _fill_scale(rng, cfg)
+    objects = None
+    while objects is None:
+        objects = _place_objects(rng, cfg, scale)
+        scale *= 0.95
+        if scale < 0.3:
+            raise ScenarioError('could not place the objects; lower object_count or fill_ratio')
+    targets = _draw_targets(rng, cfg, objects)
+    return Scenario(seed=int(cfg.seed), name=f'generated-{cfg.seed}',
+                    workspace_min_xy=[_r(v) for v in cfg.workspace_min_xy],
+                    workspace_max_xy=[_r(v) for v in cfg.workspace_max_xy],
+                    objects=objects, targets=targets,
+                    fixed_probability=_r(cfg.fixed_probability),
+                    fill_ratio=_r(cfg.fill_ratio), shapes=list(shapes))

@@ -1,0 +1,312 @@
+"""The `sim_bridge` node: the PyBullet cabinet and e-skin arm behind the PaiP topics.
+
+A thin ROS layer over ``SimBridge``: parameters, publishers, the effort-command subscription,
+the scenario services and the stepping loop (paced at a real-time factor, or lockstep with the
+controller). Everything physical lives in the plain modules.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from nav_msgs.msg import Odometry
+from paip_bringup.node_main import run_node
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_msgs.msg import EpisodeStatus, ObjectArray, ProximityArray, TactileArray
+from paip_msgs.srv import LoadScenario
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+from paip_sim_bridge import messages, scenario
+from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, ROBOT_BASE_XYZ, CommandStatus
+from paip_sim_bridge.bridge_core import BridgeConfig, SimBridge
+from paip_sim_bridge.episode import EpisodeConfig
+from paip_sim_bridge.world import CabinetGeometry
+
+WARN_THROTTLE_S = 2.0
+TIMER_PERIOD_S = 0.001
+MAX_BURST_WALL_S = 0.02
+MAX_LAG_S = 0.1
+
+PARAMS = [
+    ParamSpec('gui', False, 'Show the PyBullet GUI (needs a display); false runs DIRECT.',
+              read_only=True),
+    ParamSpec('mode', 'paced', 'paced: step at real_time_factor; lockstep: after each published '
+              'state wait for the effort command that answers it.',
+              choices=('paced', 'lockstep')),
+    ParamSpec('real_time_factor', 1.0, 'Paced mode: sim seconds per wall second; 0 = as fast '
+              'as possible.', min=0.0, max=100.0),
+    ParamSpec('lockstep_timeout_s', 0.5, 'Lockstep: wall time to wait for a command before '
+              'stepping once with the safe hold.', min=0.001, max=60.0),
+    ParamSpec('command_timeout_s', 0.05, 'Sim time without a valid effort command after which '
+              'the bridge holds the arm (joint PD + gravity to where it is).', min=0.0, max=10.0),
+    ParamSpec('physics_hz', 240.0, 'Physics rate.', min=60.0, max=2000.0, read_only=True),
+    ParamSpec('solver_iterations', 50, 'PyBullet constraint-solver iterations per step.',
+              min=1, max=500, read_only=True),
+    ParamSpec('robot_base_xyz', list(ROBOT_BASE_XYZ), 'KUKA iiwa base position in world, m.',
+              read_only=True),
+    ParamSpec('home_joint_positions', list(HOME_JOINT_POSITIONS), 'Joint positions at start '
+              'and after reset, rad (control point at (0.575, 0.08, 0.10), tool down).',
+              read_only=True),
+    ParamSpec('joint_damping', 0.05, 'Joint damping of the simulated arm, N m s/rad.',
+              min=0.0, max=0.25, read_only=True),
+    ParamSpec('ee_height_m', 0.10, 'Control-point height above the shelf while working; '
+              'generated targets lie at this height.', min=0.02, max=0.4),
+    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace (map) corner, world, m.',
+              read_only=True),
+    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace (map) far corner, world, m.',
+              read_only=True),
+    ParamSpec('cabinet_height_m', 0.75, 'Interior height of the cabinet (top panel), m.',
+              min=0.3, max=2.0, read_only=True),
+    ParamSpec('scenario_file', '', 'YAML or JSON scenario to load at start; empty: generate '
+              'one from the parameters below.'),
+    ParamSpec('seed', 0, 'Scenario generator seed.', min=0, max=2**32 - 1),
+    ParamSpec('object_count', 6, 'Objects in a generated scenario.', min=1, max=15),
+    ParamSpec('fixed_probability', 0.1, 'Probability that a generated object is fixed.',
+              min=0.0, max=1.0),
+    ParamSpec('target_count', 1, 'Targets in a generated scenario.', min=1, max=3),
+    ParamSpec('fill_ratio', 0.0, 'Fraction of the workspace the objects should cover; 0: the '
+              "generator's default sizes.", min=0.0, max=1.0),
+    ParamSpec('shapes', list(scenario.SHAPES), 'Allowed object contours.'),
+    ParamSpec('proximity_rays', 128, 'Proximity rays of the whole skin.', min=8, max=1024,
+              read_only=True),
+    ParamSpec('proximity_range_m', 0.05, 'Proximity sensing range, m.', min=0.005, max=0.5,
+              read_only=True),
+    ParamSpec('proximity_min_range_m', 0.002, 'Readings below this are not trusted, m.',
+              min=0.0, max=0.05, read_only=True),
+    ParamSpec('proximity_rate_hz', 60.0, 'Proximity cast rate (sim time).', min=1.0,
+              max=240.0),
+    ParamSpec('tactile_rate_hz', 120.0, 'Contact reading rate (sim time).', min=1.0, max=240.0),
+    ParamSpec('tactile_noise_n', 0.0, 'Standard deviation of the contact-force noise, N.',
+              min=0.0, max=10.0, read_only=True),
+    ParamSpec('ground_truth_rate_hz', 10.0, 'Ground-truth and episode publication rate.',
+              min=0.1, max=240.0),
+    ParamSpec('damage_force_limit_n', 80.0, 'Contact force on the arm counted as damage, N.',
+              min=1.0, max=10000.0, read_only=True),
+    ParamSpec('success_tolerance_m', 0.005, 'Target reached within this planar distance, m.',
+              min=0.0001, max=0.1, read_only=True),
+    ParamSpec('inoperable_displacement_m', 0.01, 'An inoperable object displaced more than '
+              'this is a catastrophic event, m.', min=0.001, max=0.5, read_only=True),
+    ParamSpec('workspace_margin_m', 0.03, 'The control point leaving the workspace by more '
+              'than this is a catastrophic event, m.', min=0.0, max=0.5, read_only=True),
+]
+
+
+def _every(rate_hz: float, physics_hz: float) -> int:
+    """Steps between two publications at a rate."""
+    return max(1, int(round(physics_hz / rate_hz)))
+
+
+class SimBridgeNode(Node):
+    """Publishes the arm, the skin and the ground truth; applies checked effort commands."""
+
+    def __init__(self) -> None:
+        super().__init__('sim_bridge')
+        self.p = declare_parameters(self, PARAMS)
+        self.bridge = SimBridge(self._config(), self._initial_scenario())
+        self._qos()
+        self.create_subscription(Float64MultiArray, '/paip/effort_command', self._on_command,
+                                 QoSProfile(depth=10))
+        self.create_service(LoadScenario, '/paip/sim/load_scenario', self._on_load)
+        self.create_service(Trigger, '/paip/sim/reset', self._on_reset)
+        hz = self.p.physics_hz
+        self._prox_every = _every(self.p.proximity_rate_hz, hz)
+        self._tact_every = _every(self.p.tactile_rate_hz, hz)
+        self._gt_every = _every(self.p.ground_truth_rate_hz, hz)
+        self._was_holding = True
+        self._answered = False
+        self._published_wall = time.monotonic()
+        self._pace_origin()
+        self.publish_state(full=True)
+        self.timer = self.create_timer(TIMER_PERIOD_S, self._on_timer)
+        self.get_logger().info(
+            f'sim_bridge up: {len(self.bridge.scenario.objects)} objects, '
+            f'{self.bridge.skin.layout.unit_count} skin units, '
+            f'{self.bridge.skin.layout.ray_count} rays, mode {self.p.mode}, '
+            f'real_time_factor {self.p.real_time_factor}')
+
+    # ------------------------------------------------------------------ set-up
+
+    def _config(self) -> BridgeConfig:
+        """BridgeConfig from the parameters (refusing malformed vectors)."""
+        p = self.p
+        for name, n in (('robot_base_xyz', 3), ('home_joint_positions', 7),
+                        ('workspace_min_xy', 2), ('workspace_max_xy', 2)):
+            value = getattr(p, name)
+            if len(value) != n or not all(np.isfinite(value)):
+                raise ParameterError(f"parameter '{name}' refused: needs {n} finite numbers")
+        lo, hi = tuple(p.workspace_min_xy), tuple(p.workspace_max_xy)
+        return BridgeConfig(
+            gui=p.gui, physics_hz=p.physics_hz, solver_iterations=p.solver_iterations,
+            robot_base_xyz=tuple(p.robot_base_xyz),
+            home_joint_positions=tuple(p.home_joint_positions),
+            joint_damping=p.joint_damping, ee_height_m=p.ee_height_m,
+            proximity_rays=p.proximity_rays, proximity_range_m=p.proximity_range_m,
+            proximity_min_range_m=p.proximity_min_range_m, tactile_noise_n=p.tactile_noise_n,
+            noise_seed=p.seed, command_timeout_s=p.command_timeout_s,
+            cabinet=CabinetGeometry(lo, hi, interior_height_m=p.cabinet_height_m),
+            episode=EpisodeConfig(p.success_tolerance_m, p.damage_force_limit_n,
+                                  p.inoperable_displacement_m, lo, hi, p.workspace_margin_m))
+
+    def _generator(self, seed: int, object_count: int, fixed_probability: float,
+                   target_count: int, shapes: list[str], fill_ratio: float
+                   ) -> scenario.GeneratorConfig:
+        return scenario.GeneratorConfig(
+            seed=seed, object_count=object_count, fixed_probability=fixed_probability,
+            target_count=target_count, shapes=tuple(shapes), fill_ratio=fill_ratio,
+            ee_height_m=self.p.ee_height_m, workspace_min_xy=tuple(self.p.workspace_min_xy),
+            workspace_max_xy=tuple(self.p.workspace_max_xy))
+
+    def _initial_scenario(self) -> scenario.Scenario:
+        """The scenario named by the parameters (a refused one ends the node with status 2)."""
+        p = self.p
+        try:
+            if p.scenario_file:
+                return scenario.load(p.scenario_file)
+            return scenario.generate(self._generator(
+                p.seed, p.object_count, p.fixed_probability, p.target_count, p.shapes,
+                p.fill_ratio))
+        except scenario.ScenarioError as error:
+            raise ParameterError(f'scenario refused: {error}') from None
+
+    def _qos(self) -> None:
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.pub_clock = self.create_publisher(
+            Clock, '/clock', QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+        self.pub_joints = self.create_publisher(JointState, '/joint_states', 10)
+        self.pub_odom = self.create_publisher(Odometry, '/paip/ee_odom', 10)
+        self.pub_tactile = self.create_publisher(TactileArray, '/paip/tactile', 10)
+        self.pub_prox = self.create_publisher(ProximityArray, '/paip/proximity', 10)
+        self.pub_truth = self.create_publisher(ObjectArray, '/paip/sim/ground_truth', latched)
+        self.pub_episode = self.create_publisher(EpisodeStatus, '/paip/sim/episode', latched)
+
+    # ------------------------------------------------------------------ stepping
+
+    def _pace_origin(self) -> None:
+        self._wall0 = time.monotonic()
+        self._step0 = self.bridge.steps
+
+    def publish_state(self, full: bool = False) -> None:
+        """Publish what is due at the current step (everything when ``full``)."""
+        b = self.bridge
+        t = messages.stamp(b.sim_time_s)
+        self.pub_clock.publish(messages.clock(t))
+        self.pub_joints.publish(messages.joint_state(t, b.joint_state()))
+        self.pub_odom.publish(messages.ee_odometry(t, b.ee_state()))
+        if full or b.steps % self._prox_every == 0:
+            self.pub_prox.publish(messages.proximity(t, b.proximity()))
+        if full or b.steps % self._tact_every == 0:
+            self.pub_tactile.publish(messages.tactile(t, b.tactile()))
+        events = b.episode_tracker.events
+        if full or b.steps % self._gt_every == 0 or len(events) != self._event_count:
+            self.pub_truth.publish(messages.ground_truth(t, b.ground_truth()))
+            self.pub_episode.publish(messages.episode(t, b.episode()))
+        self._event_count = len(events)
+        self._answered = False
+        self._published_wall = time.monotonic()
+
+    _event_count = 0
+
+    def _step_and_publish(self) -> None:
+        before = len(self.bridge.episode_tracker.events)
+        self.bridge.step()
+        if self.bridge.holding and not self._was_holding:
+            self.get_logger().warn('no fresh effort command: holding the arm where it is',
+                                   throttle_duration_sec=WARN_THROTTLE_S)
+        self._was_holding = self.bridge.holding
+        for event in self.bridge.episode_tracker.events[before:]:
+            self.get_logger().warn(f'catastrophic event: {event}')
+        self.publish_state()
+
+    def _on_timer(self) -> None:
+        if self.p.mode == 'lockstep':
+            if time.monotonic() - self._published_wall > self.p.lockstep_timeout_s:
+                self.get_logger().warn('lockstep: no command answered the last state within '
+                                       f'{self.p.lockstep_timeout_s} s, stepping with the hold',
+                                       throttle_duration_sec=WARN_THROTTLE_S)
+                self.bridge.hold()
+                self._step_and_publish()
+            return
+        start = time.monotonic()
+        rtf = self.p.real_time_factor
+        while time.monotonic() - start < MAX_BURST_WALL_S:
+            if rtf > 0.0:
+                due = (time.monotonic() - self._wall0) * rtf * self.p.physics_hz
+                behind = due - (self.bridge.steps - self._step0)
+                if behind < 1.0:
+                    return
+                if behind > MAX_LAG_S * self.p.physics_hz:
+                    self._pace_origin()
+            self._step_and_publish()
+
+    # ------------------------------------------------------------------ callbacks
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        checked = self.bridge.set_command(np.asarray(msg.data, dtype=float))
+        if checked.status in (CommandStatus.BAD_LENGTH, CommandStatus.NOT_FINITE):
+            self.get_logger().warn(f'effort command rejected: {checked.detail}',
+                                   throttle_duration_sec=WARN_THROTTLE_S)
+            return
+        if checked.status is CommandStatus.CLAMPED:
+            self.get_logger().warn(f'effort command: {checked.detail}',
+                                   throttle_duration_sec=WARN_THROTTLE_S)
+        if self.p.mode == 'lockstep' and not self._answered:
+            self._answered = True
+            self._step_and_publish()
+
+    def _on_load(self, request: LoadScenario.Request, response: LoadScenario.Response
+                 ) -> LoadScenario.Response:
+        p = self.p
+        try:
+            if request.scenario_file:
+                new = scenario.load(request.scenario_file)
+            else:
+                new = scenario.generate(self._generator(
+                    int(request.seed), int(request.object_count or p.object_count),
+                    float(request.fixed_probability), int(request.target_count or 1),
+                    list(request.shapes) or list(scenario.SHAPES), float(request.fill_ratio)))
+        except scenario.ScenarioError as error:
+            response.success = False
+            response.message = str(error)
+            self.get_logger().warn(f'load_scenario refused: {error}')
+            return response
+        self.bridge.load_scenario(new)
+        self._after_restart()
+        response.success = True
+        response.object_count = len(new.objects)
+        response.targets = messages.episode(messages.stamp(0.0), self.bridge.episode()).targets
+        response.message = (f'loaded {new.name or "scenario"}: {len(new.objects)} objects, '
+                            f'{len(new.targets)} targets, fill {new.achieved_fill_ratio():.2f}')
+        self.get_logger().info(response.message)
+        return response
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response
+                  ) -> Trigger.Response:
+        self.bridge.reset()
+        self._after_restart()
+        response.success = True
+        response.message = f'episode {self.bridge.episode().episode} started'
+        return response
+
+    def _after_restart(self) -> None:
+        self._was_holding = True
+        self._pace_origin()
+        self.publish_state(full=True)
+
+    def close(self) -> None:
+        """Release PyBullet (called by run_node at shutdown)."""
+        self.bridge.close()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of the `sim_bridge` executable."""
+    return run_node(SimBridgeNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
