@@ -16,7 +16,7 @@ import pybullet_data
 
 URDF = 'kuka_iiwa/model.urdf'
 EE_LINK = 6
-EE_JACOBIAN_LOCAL = (0.0, 0.0, -0.02)  # link 6 frame origin, relative to its centre of mass
+EE_JACOBIAN_LOCAL = (0.0, 0.0, 0.0)  # calculateJacobian takes it in the URDF link frame
 ROBOT_BASE_XYZ = (0.575, -0.03, 0.25)
 HOME_JOINT_POSITIONS = (1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041)
 ROBOT_FRICTION = 0.1
