@@ -1,0 +1,447 @@
+"""baseline_planner: the paper's two baselines (Fig. 7) as drop-ins for interactive_planner.
+
+Same topics, action and messages as paip_planner's node, so the closed loop runs either:
+subscribes /paip/cost_map, /paip/ee_odom, /paip/goal, /paip/objects; publishes /paip/plan (world,
+at ee_height_m), /paip/planner/stats, /paip/motion_intent; serves the Reach action /paip/reach.
+Parameter ``method`` picks the planner:
+
+- ``model``: potential field on the cost map (apf.py), every object an obstacle, no pushing. A
+  descent stuck in a local minimum publishes the partial path to the minimum (the classical
+  APF behaviour: the arm goes there and stays) unless ``apf.follow_partial_path`` is false.
+- ``simulation``: random B-spline candidates rolled out in a private PyBullet copy of the
+  perceived scene (simulation_planner.py); expensive, so it replans at ``sim.replan_rate_hz``.
+
+Structure as in interactive_planner: subscriptions store the latest input, a node-clock timer
+(sim time) wakes a worker thread that plans and publishes, the Reach action runs in a reentrant
+group, so neither a long rollout nor the action loop blocks the inputs. A goal inside an object
+(either method) is UNREACHABLE for a baseline and aborts Reach; so does failing to plan for
+``give_up_after_s`` of sim time in a row (0: never).
+"""
+from __future__ import annotations
+
+import threading
+import time
+from collections import deque
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import Point, PointStamped, PoseStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from paip_msgs.action import Reach
+from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from paip_bringup.baselines.apf import ApfConfig, ApfPlanner
+from paip_bringup.baselines.rollout import PerceivedObject, RolloutConfig
+from paip_bringup.baselines.simulation_planner import SimPlannerConfig, SimulationPlanner
+from paip_bringup.node_main import run_node
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_planner import grid_geometry as gg
+from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
+
+MOTION, UNREACHABLE = MotionIntent.MOTION, MotionIntent.UNREACHABLE
+PARAMS = (
+    ParamSpec('method', 'model', 'Baseline: model (potential field, no pushing) or simulation '
+              '(B-spline candidates checked by PyBullet rollouts).',
+              choices=('model', 'simulation')),
+    ParamSpec('ee_height_m', 0.10, 'z of the published plan above the shelf, m.',
+              min=0.0, max=1.0),
+    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace lower corner in world, m.'),
+    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace upper corner in world, m.'),
+    ParamSpec('grid_size', 100, 'Cells per side of the cost map.', min=2, max=1024),
+    ParamSpec('goal_tolerance_m', 0.01, 'Reach success distance when a goal asks for 0, m.',
+              min=0.0005, max=0.5),
+    ParamSpec('reach_timeout_s', 120.0, 'Sim seconds before a Reach goal is aborted.',
+              min=0.1, max=3600.0),
+    ParamSpec('give_up_after_s', 20.0, 'Sim seconds of failed replans in a row after which '
+              'the goal is declared unreachable (0: never).', min=0.0, max=3600.0),
+    ParamSpec('seed', 0, 'Seed of the simulation planner candidates.', min=0, max=2**31 - 1),
+    # model-based (potential field)
+    ParamSpec('apf.replan_rate_hz', 10.0, 'Replans per second of sim time (model).',
+              min=0.1, max=200.0),
+    ParamSpec('apf.attractive_gain', 1.0, 'k_att of the attractive potential, per cell^2.',
+              min=1e-6, max=1e6),
+    ParamSpec('apf.quadratic_radius_m', 0.055, 'Quadratic attraction within, conic beyond, m.',
+              min=0.0, max=10.0),
+    ParamSpec('apf.repulsive_gain', 200.0, 'k_rep of the repulsive potential.',
+              min=0.0, max=1e9),
+    ParamSpec('apf.influence_distance_m', 0.033, 'rho0: obstacles repel within this, m.',
+              min=0.001, max=1.0),
+    ParamSpec('apf.goal_tolerance_m', 0.008, 'Descent success radius around the goal, m.',
+              min=0.0, max=0.5),
+    ParamSpec('apf.unknown_is_obstacle', False, 'Treat unknown (-1) cells as objects.'),
+    ParamSpec('apf.border_is_obstacle', True, 'The map edge repels (cabinet walls).'),
+    ParamSpec('apf.shortcut', True, 'String-pull the descent path where it stays clear.'),
+    ParamSpec('apf.shortcut_clearance_m', 0.0055, 'Shortcuts keep this far from objects, m.',
+              min=0.0, max=0.5),
+    ParamSpec('apf.follow_partial_path', True, 'Publish the descent to a local minimum.'),
+    # simulation-based (B-splines + PyBullet rollouts)
+    ParamSpec('sim.replan_rate_hz', 1.0, 'Replans per second of sim time (simulation).',
+              min=0.01, max=50.0),
+    ParamSpec('sim.candidate_count', 8, 'Candidates per planning call (first: straight line).',
+              min=1, max=200),
+    ParamSpec('sim.via_count', 2, 'Random via points per candidate spline.', min=1, max=20),
+    ParamSpec('sim.lateral_spread_m', 0.1, 'Std of the via points across the line, m.',
+              min=0.0, max=1.0),
+    ParamSpec('sim.path_spacing_m', 0.01, 'Point spacing of the published spline, m.',
+              min=0.001, max=0.1),
+    ParamSpec('sim.push_weight', 5.0, 'J = length + w * sum of pushed distances.',
+              min=0.0, max=1e6),
+    ParamSpec('sim.time_budget_s', 1.5, 'Wall time after which no more candidates start, s.',
+              min=0.01, max=60.0),
+    ParamSpec('sim.fail_if_goal_occupied', True, 'A goal inside a perceived object is '
+              'unreachable (the paper: both baselines fail there).'),
+    ParamSpec('sim.reuse_last_path', True, 'Roll the last chosen path out first.'),
+    ParamSpec('sim.time_step_s', 1.0 / 60.0, 'Physics step of the rollouts, s.',
+              min=1e-4, max=0.1),
+    ParamSpec('sim.solver_iterations', 10, 'Bullet solver iterations of the rollouts.',
+              min=1, max=200),
+    ParamSpec('sim.probe_radius_m', 0.03, 'Radius of the pushing probe (the arm), m.',
+              min=0.001, max=0.2),
+    ParamSpec('sim.probe_speed_m_s', 0.05, 'Probe speed along a candidate, m/s.',
+              min=0.001, max=2.0),
+    ParamSpec('sim.probe_max_force_n', 40.0, 'Largest pull of the probe constraint, N.',
+              min=0.1, max=1000.0),
+    ParamSpec('sim.force_limit_n', 15.0, 'A rollout contact force above this rejects it, N.',
+              min=0.1, max=1000.0),
+    ParamSpec('sim.inoperable_contact_n', 0.5, 'Contact with an inoperable object above '
+              'this rejects a rollout, N.', min=0.0, max=1000.0),
+    ParamSpec('sim.max_tracking_error_m', 0.03, 'Probe lag that counts as blocked, m.',
+              min=0.001, max=1.0),
+    ParamSpec('sim.grace_distance_m', 0.03, 'Violations ignored this close to the start, m.',
+              min=0.0, max=1.0),
+    ParamSpec('sim.settle_time_s', 0.5, 'Rollout time at the goal before measuring, s.',
+              min=0.0, max=10.0),
+    ParamSpec('sim.rollout_goal_tolerance_m', 0.01, 'Rollout must end this close, m.',
+              min=0.0005, max=0.5),
+    ParamSpec('sim.object_height_m', 0.20, 'Perceived footprints are extruded this high, m.',
+              min=0.01, max=1.0),
+    ParamSpec('sim.default_mass_kg', 0.5, 'Mass assumed for every perceived object, kg.',
+              min=0.01, max=100.0),
+    ParamSpec('sim.default_friction_n', 2.0, 'Friction force f assumed for unmodelled '
+              'objects, N.', min=0.0, max=1000.0),
+)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+THROTTLE_S = 2.0
+
+
+def perceived_from_msg(msg: ObjectArray) -> list[PerceivedObject]:
+    """The memory pool as PerceivedObjects; objects with non-finite data are skipped."""
+    out = []
+    for o in msg.objects:
+        points = np.array([[p.x, p.y] for p in o.footprint.points], dtype=float).reshape(-1, 2)
+        if not len(points):
+            points = np.array([[o.centroid.x, o.centroid.y]])
+        theta = tuple(float(v) for v in o.theta)
+        if not (np.all(np.isfinite(points)) and np.all(np.isfinite(theta))):
+            continue
+        out.append(PerceivedObject(int(o.id), points, int(o.state), theta, bool(o.operable)))
+    return out
+
+
+class BaselinePlannerNode(Node):
+    """The baseline planner node; planning happens in ``_worker`` (see the module docstring)."""
+
+    def __init__(self):
+        super().__init__('baseline_planner')
+        self.p = declare_parameters(self, PARAMS)
+        self.v = vars(self.p)
+        lo, hi = np.array(self.p.workspace_min_xy), np.array(self.p.workspace_max_xy)
+        if lo.shape != (2,) or hi.shape != (2,) or np.any(hi <= lo):
+            raise ParameterError('workspace_min_xy / workspace_max_xy must be 2 values, min < max')
+        self.frame = GridFrame(tuple(lo), float((hi - lo)[0] / self.p.grid_size))
+        self.method = self.p.method
+        self.apf = ApfPlanner(self._apf_config()) if self.method == 'model' else None
+        self.sim = (SimulationPlanner(self._sim_config(lo, hi), seed=self.p.seed)
+                    if self.method == 'simulation' else None)
+        self.lock = threading.Lock()
+        self.wake = threading.Event()
+        self.stop = threading.Event()
+        self.grid_values: np.ndarray | None = None   # int OccupancyGrid values (rows = y)
+        self.grid_cost: np.ndarray | None = None     # [0, 1] cost for the stats
+        self.grid_stamp = None
+        self.grid_version = 0
+        self.ee_xy: np.ndarray | None = None
+        self.task_target: np.ndarray | None = None
+        self.objects: list[PerceivedObject] = []
+        self.last_intent: tuple[int, np.ndarray, str] | None = None
+        self.failing_since_s: float | None = None
+        self.replans = 0
+        self.failures = 0
+        self.replan_times: deque[float] = deque()
+        reentrant = ReentrantCallbackGroup()
+        self.create_subscription(OccupancyGrid, '/paip/cost_map', self._on_cost_map, LATCHED)
+        self.create_subscription(Odometry, '/paip/ee_odom', self._on_odom, 10)
+        self.create_subscription(PointStamped, '/paip/goal', self._on_goal, 10)
+        self.create_subscription(ObjectArray, '/paip/objects', self._on_objects, LATCHED)
+        self.plan_pub = self.create_publisher(Path, '/paip/plan', 10)
+        self.stats_pub = self.create_publisher(PlannerStats, '/paip/planner/stats', 10)
+        self.intent_pub = self.create_publisher(MotionIntent, '/paip/motion_intent', 10)
+        self.action = ActionServer(self, Reach, '/paip/reach', self._execute_reach,
+                                   goal_callback=self._on_reach_goal,
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                   callback_group=reentrant)
+        rate = self.v['apf.replan_rate_hz'] if self.method == 'model' else self.v[
+            'sim.replan_rate_hz']
+        self.create_timer(1.0 / rate, self.wake.set)
+        self.worker = threading.Thread(target=self._worker, name='baseline', daemon=True)
+        self.worker.start()
+        self.get_logger().info(f'baseline planner: method {self.method}, {rate:g} Hz')
+
+    # --- configuration -------------------------------------------------------------------
+    def _apf_config(self) -> ApfConfig:
+        v, res = self.v, self.frame.resolution_m
+        return ApfConfig(attractive_gain=v['apf.attractive_gain'],
+                         quadratic_radius=v['apf.quadratic_radius_m'] / res,
+                         repulsive_gain=v['apf.repulsive_gain'],
+                         influence_distance=v['apf.influence_distance_m'] / res,
+                         goal_tolerance=v['apf.goal_tolerance_m'] / res,
+                         unknown_is_obstacle=v['apf.unknown_is_obstacle'],
+                         border_is_obstacle=v['apf.border_is_obstacle'],
+                         shortcut=v['apf.shortcut'],
+                         shortcut_clearance=v['apf.shortcut_clearance_m'] / res)
+
+    def _sim_config(self, lo: np.ndarray, hi: np.ndarray) -> SimPlannerConfig:
+        v = self.v
+        rollout = RolloutConfig(
+            time_step_s=v['sim.time_step_s'], solver_iterations=v['sim.solver_iterations'],
+            probe_radius_m=v['sim.probe_radius_m'], probe_z_m=self.p.ee_height_m,
+            probe_speed_m_s=v['sim.probe_speed_m_s'],
+            probe_max_force_n=v['sim.probe_max_force_n'], force_limit_n=v['sim.force_limit_n'],
+            inoperable_contact_n=v['sim.inoperable_contact_n'],
+            max_tracking_error_m=v['sim.max_tracking_error_m'],
+            grace_distance_m=v['sim.grace_distance_m'], settle_time_s=v['sim.settle_time_s'],
+            goal_tolerance_m=v['sim.rollout_goal_tolerance_m'],
+            object_height_m=v['sim.object_height_m'], default_mass_kg=v['sim.default_mass_kg'],
+            default_friction_n=v['sim.default_friction_n'],
+            workspace_min_xy=(float(lo[0]), float(lo[1])),
+            workspace_max_xy=(float(hi[0]), float(hi[1])))
+        return SimPlannerConfig(
+            candidate_count=v['sim.candidate_count'], via_count=v['sim.via_count'],
+            lateral_spread_m=v['sim.lateral_spread_m'], path_spacing_m=v['sim.path_spacing_m'],
+            push_weight=v['sim.push_weight'], time_budget_s=v['sim.time_budget_s'],
+            fail_if_goal_occupied=v['sim.fail_if_goal_occupied'],
+            reuse_last_path=v['sim.reuse_last_path'], rollout=rollout)
+
+    # --- inputs (executor thread): store the latest good value ----------------------------
+    def _warn(self, text: str) -> None:
+        self.get_logger().warn(text, throttle_duration_sec=THROTTLE_S)
+
+    def _on_cost_map(self, msg: OccupancyGrid) -> None:
+        info, n = msg.info, self.p.grid_size
+        if info.width != n or info.height != n:
+            return self._warn(f'cost map {info.width} x {info.height} refused: grid_size is {n}')
+        if abs(info.resolution - self.frame.resolution_m) > 1e-6 or abs(
+                info.origin.position.x - self.frame.origin[0]) > 1e-6 or abs(
+                info.origin.position.y - self.frame.origin[1]) > 1e-6:
+            return self._warn('cost map origin/resolution disagree with the workspace: refused')
+        try:
+            cost = occupancy_to_cost(msg.data, n, n, 0.0)
+        except ValueError as error:
+            return self._warn(f'cost map refused: {error}')
+        values = np.asarray(msg.data, dtype=np.int16).reshape(n, n)
+        with self.lock:
+            self.grid_values, self.grid_cost, self.grid_stamp = values, cost, msg.header.stamp
+            self.grid_version += 1
+
+    def _on_odom(self, msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        if not finite(p.x, p.y):
+            return self._warn('ee_odom with a non-finite position ignored')
+        with self.lock:
+            self.ee_xy = np.array([p.x, p.y])
+
+    def _on_goal(self, msg: PointStamped) -> None:
+        if msg.header.frame_id not in ('', 'world') or not finite(msg.point.x, msg.point.y):
+            return self._warn(f'goal refused (frame "{msg.header.frame_id}" or non-finite)')
+        with self.lock:
+            self.task_target = np.array([msg.point.x, msg.point.y])
+
+    def _on_objects(self, msg: ObjectArray) -> None:
+        objects = perceived_from_msg(msg)
+        if len(objects) < len(msg.objects):
+            self._warn(f'{len(msg.objects) - len(objects)} pool object(s) with non-finite data '
+                       'ignored')
+        with self.lock:
+            self.objects = objects
+
+    # --- Reach action (reentrant group) ---------------------------------------------------
+    def _on_reach_goal(self, goal) -> GoalResponse:
+        t = goal.target
+        if t.header.frame_id not in ('', 'world') or not finite(t.point.x, t.point.y):
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _execute_reach(self, handle):
+        target = np.array([handle.request.target.point.x, handle.request.target.point.y])
+        tolerance = handle.request.tolerance_m or self.p.goal_tolerance_m
+        with self.lock:
+            self.task_target = target
+            self.last_intent = None
+        start = self.get_clock().now()
+        result = Reach.Result()
+        while rclpy.ok() and not self.stop.is_set():
+            with self.lock:
+                ee, intent, current = self.ee_xy, self.last_intent, self.task_target
+            distance = float(np.linalg.norm(ee - target)) if ee is not None else float('inf')
+            result.final_distance_m = distance
+            if handle.is_cancel_requested:
+                handle.canceled()
+                result.reason = 'canceled'
+                return result
+            if current is None or not np.array_equal(current, target):
+                handle.abort()
+                result.reason = 'preempted by a new goal'
+                return result
+            if distance <= tolerance:
+                handle.succeed()
+                result.success, result.reason = True, 'reached'
+                return result
+            if intent is not None and intent[0] == UNREACHABLE and np.array_equal(
+                    intent[1], target):
+                handle.abort()
+                result.reason = f'unreachable: {intent[2]}'
+                return result
+            if (self.get_clock().now() - start).nanoseconds * 1e-9 > self.p.reach_timeout_s:
+                handle.abort()
+                result.reason = 'timeout'
+                return result
+            handle.publish_feedback(Reach.Feedback(
+                distance_m=distance, mode=intent[0] if intent is not None else MOTION))
+            self.stop.wait(0.05)
+        handle.abort()
+        result.reason = 'planner shutting down'
+        return result
+
+    # --- planning (worker thread) --------------------------------------------------------
+    def _worker(self) -> None:
+        version = -1
+        while not self.stop.is_set():
+            if not self.wake.wait(0.5):
+                continue
+            self.wake.clear()
+            with self.lock:
+                values, version_now = self.grid_values, self.grid_version
+                ee, task, objects = self.ee_xy, self.task_target, list(self.objects)
+            if ee is None or task is None or (self.method == 'model' and values is None):
+                continue
+            try:
+                if self.apf is not None and version_now != version:
+                    self.apf.set_map(values)
+                    version = version_now
+                self._replan(ee, task, objects)
+            except Exception as error:  # noqa: BLE001 - keep planning; say why once in a while
+                self.get_logger().error(f'replan failed: {error!r}', throttle_duration_sec=1.0)
+
+    def _replan(self, ee: np.ndarray, task: np.ndarray,
+                objects: list[PerceivedObject]) -> None:
+        t0 = time.perf_counter()
+        if self.method == 'model':
+            path, success, reason, definitive = self._plan_model(ee, task)
+        else:
+            path, success, reason, definitive = self._plan_simulation(ee, task, objects)
+        self.replans += 1
+        now_s = self.get_clock().now().nanoseconds * 1e-9
+        mode = MOTION
+        if success:
+            self.failing_since_s = None
+        else:
+            self.failures += 1
+            if self.failing_since_s is None:
+                self.failing_since_s = now_s
+            give_up = self.p.give_up_after_s
+            stuck_for = now_s - self.failing_since_s
+            if definitive or (give_up > 0.0 and stuck_for >= give_up):
+                mode = UNREACHABLE
+                if not definitive:
+                    reason = f'no path for {stuck_for:.1f} s: {reason}'
+            self.get_logger().warn(f'replan failed: {reason}', throttle_duration_sec=THROTTLE_S)
+        if path is None or len(path) == 0:
+            path = ee[None, :]     # hold where the end effector is
+        with self.lock:
+            self.last_intent = (mode, task.copy(), reason)
+        self._publish(path, success, reason, mode, task, time.perf_counter() - t0)
+
+    def _plan_model(self, ee: np.ndarray, task: np.ndarray):
+        """(world path or None, success, reason, definitive failure)."""
+        result = self.apf.plan(self.frame.to_cells(ee), self.frame.to_cells(task))
+        path = self.frame.to_world(result.path) if len(result.path) else None
+        if not result.success and not self.v['apf.follow_partial_path']:
+            path = None
+        definitive = 'goal inside an object' in result.reason or 'goal outside' in result.reason
+        return path, result.success, result.reason, definitive
+
+    def _plan_simulation(self, ee: np.ndarray, task: np.ndarray,
+                         objects: list[PerceivedObject]):
+        """(world path or None, success, reason, definitive failure)."""
+        result = self.sim.plan(ee, task, objects)
+        self.get_logger().debug(f'simulation plan: {len(result.outcomes)} rollouts in '
+                                f'{result.solve_time_s:.3f} s')
+        definitive = 'goal inside' in result.reason or 'goal outside' in result.reason
+        return (result.path if result.success else None, result.success, result.reason,
+                definitive)
+
+    def _publish(self, path: np.ndarray, success: bool, reason: str, mode: int,
+                 task: np.ndarray, solve_time_s: float) -> None:
+        now = self.get_clock().now()
+        stamp = now.to_msg()
+        plan = Path()
+        plan.header.stamp, plan.header.frame_id = stamp, 'world'
+        for x, y in path:
+            pose = PoseStamped()
+            pose.header = plan.header
+            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+            pose.pose.position.z = self.p.ee_height_m
+            pose.pose.orientation.w = 1.0
+            plan.poses.append(pose)
+        self.plan_pub.publish(plan)
+        now_s = now.nanoseconds * 1e-9
+        self.replan_times.append(now_s)
+        while self.replan_times and self.replan_times[0] < now_s - 1.0:
+            self.replan_times.popleft()
+        with self.lock:
+            cost, grid_stamp = self.grid_cost, self.grid_stamp
+        length_m = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+        op_cost = 0.0
+        if cost is not None and len(path) > 1:
+            op_cost = gg.path_length_and_cost(cost, self.frame.to_cells(path))[1] * \
+                self.frame.resolution_m
+        stats = PlannerStats(planner='apf' if self.method == 'model' else 'simulation_bspline',
+                             solved=bool(len(path) > 1), exact=bool(success),
+                             reused_last_path=False, solve_time_s=solve_time_s,
+                             path_length_m=length_m, path_operational_cost=op_cost,
+                             replans=self.replans, failures=self.failures,
+                             replan_rate_hz=float(len(self.replan_times)),
+                             failure_reason='' if success else reason)
+        stats.header.stamp, stats.header.frame_id = stamp, 'world'
+        if grid_stamp is not None:
+            stats.cost_map_age_s = now_s - (grid_stamp.sec + grid_stamp.nanosec * 1e-9)
+        self.stats_pub.publish(stats)
+        msg = MotionIntent(mode=mode, object_id=0, reason=reason or 'heading for the goal')
+        msg.header.stamp, msg.header.frame_id = stamp, 'world'
+        msg.target = Point(x=float(task[0]), y=float(task[1]), z=self.p.ee_height_m)
+        msg.task_target = msg.target
+        self.intent_pub.publish(msg)
+
+    def close(self) -> None:
+        """Stop the worker and release the private simulation (called by run_node)."""
+        self.stop.set()
+        self.wake.set()
+        self.worker.join(timeout=5.0)
+        if self.sim is not None:
+            self.sim.close()
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run paip_bringup baseline_planner``."""
+    return run_node(BaselinePlannerNode, args,
+                    executor_factory=lambda: MultiThreadedExecutor(num_threads=2))
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

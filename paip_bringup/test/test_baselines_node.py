@@ -1,0 +1,178 @@
+"""baseline_planner on a real ROS graph: same topics, stats and action as interactive_planner."""
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import Point32, PointStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from paip_msgs.action import Reach
+from paip_msgs.msg import InteractionObject, MotionIntent, ObjectArray, PlannerStats
+from rclpy.action import ActionClient
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from paip_bringup import testing
+from paip_bringup.baselines import baseline_planner_node
+from paip_planner import grid_geometry as gg
+
+pytestmark = pytest.mark.integration
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+YAML = pathlib.Path(baseline_planner_node.__file__).with_name('baseline_planner.yaml')
+ORIGIN = np.array([0.30, 0.05])
+RES = 0.0055
+N = 100
+START_XY = np.array([0.575, 0.08])
+GOAL_XY = np.array([0.575, 0.50])
+
+
+def start_planner(graph, params: dict):
+    """The installed executable once registered, else the module (same code)."""
+    try:
+        return graph.start_executable('paip_bringup', 'baseline_planner', params_file=YAML,
+                                      params=params)
+    except FileNotFoundError:
+        path = testing.write_params_file(graph.log_dir / 'baseline.params.yaml', params)
+        command = [sys.executable, '-m', 'paip_bringup.baselines.baseline_planner_node',
+                   '--ros-args', '--params-file', str(YAML), '--params-file', str(path)]
+        return graph.start_command(command, 'baseline_planner')
+
+
+def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
+    msg = OccupancyGrid()
+    msg.header.frame_id = 'world'
+    msg.info.width = msg.info.height = N
+    msg.info.resolution = RES
+    msg.info.origin.position.x, msg.info.origin.position.y = float(ORIGIN[0]), float(ORIGIN[1])
+    msg.info.origin.orientation.w = 1.0
+    msg.data = values.astype(np.int8).ravel().tolist()
+    return msg
+
+
+def to_cells(xy):
+    return (np.asarray(xy) - ORIGIN) / RES
+
+
+def path_xy(msg: Path) -> np.ndarray:
+    return np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
+
+
+def point(xy) -> PointStamped:
+    msg = PointStamped()
+    msg.header.frame_id = 'world'
+    msg.point.x, msg.point.y = float(xy[0]), float(xy[1])
+    return msg
+
+
+def odom(xy) -> Odometry:
+    msg = Odometry()
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(xy[0]), float(xy[1])
+    return msg
+
+
+def sim_clock(graph):
+    """Publish /clock at about real time, as the bridge does."""
+    pub = graph.publisher(Clock, '/clock', 10)
+    sim = {'ns': 0}
+
+    def tick():
+        sim['ns'] += 10_000_000
+        msg = Clock()
+        msg.clock.sec, msg.clock.nanosec = divmod(sim['ns'], 1_000_000_000)
+        pub.publish(msg)
+    graph.node.create_timer(0.01, tick)
+
+
+def test_model_baseline_plans_around_objects_and_gives_up_on_an_occupied_goal(ros_graph):
+    sim_clock(ros_graph)
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    start_planner(ros_graph, {'method': 'model', 'use_sim_time': True})
+    for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
+
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[35:55, 30:60] = 40               # an operable object across the straight line
+    goal_xy = np.array([0.70, 0.50])      # off to one side, so the field slides around it
+    map_pub.publish(cost_map_msg(grid))
+    odom_pub.publish(odom(START_XY))
+    goal_pub.publish(point(goal_xy))
+
+    def reaches_goal(msg: Path) -> bool:
+        xy = path_xy(msg)
+        return len(xy) >= 2 and np.allclose(xy[-1], goal_xy, atol=1e-9)
+    plan = plans.wait_for(1, timeout=10.0, predicate=reaches_goal)[-1]
+    xy = path_xy(plan)
+    assert np.allclose(xy[0], START_XY, atol=1e-9) and plan.header.frame_id == 'world'
+    assert plan.poses[0].pose.position.z == pytest.approx(0.10)
+    assert gg.path_is_clear(grid / 100.0, to_cells(xy), limit=0.01)   # never crosses an object
+    done = stats.wait_for(1, timeout=5.0, predicate=lambda m: m.exact)[-1]
+    assert done.planner == 'apf' and done.solved and done.failure_reason == ''
+    assert done.path_length_m > np.linalg.norm(goal_xy - START_XY)     # a detour
+    assert done.path_operational_cost == pytest.approx(0.0)
+
+    # the goal inside the object: the baseline cannot push, Reach is aborted as unreachable
+    client = ActionClient(ros_graph.node, Reach, '/paip/reach')
+    ros_graph.wait_until(lambda: client.server_is_ready(), 10.0, 'the Reach action server')
+    inside = ORIGIN + np.array([45.5, 45.5]) * RES
+    request = Reach.Goal(target=point(inside), tolerance_m=0.005)
+    goal_future = client.send_goal_async(request)
+    ros_graph.wait_until(goal_future.done, 10.0, 'Reach goal acceptance')
+    assert goal_future.result().accepted
+    result_future = goal_future.result().get_result_async()
+    ros_graph.wait_until(result_future.done, 15.0, 'the Reach result')
+    result = result_future.result().result
+    assert not result.success and result.reason.startswith('unreachable: goal inside an object')
+    intent = intents.wait_for(1, timeout=5.0,
+                              predicate=lambda m: m.mode == MotionIntent.UNREACHABLE)[-1]
+    assert np.allclose([intent.task_target.x, intent.task_target.y], inside)
+    failed = stats.wait_for(1, timeout=5.0, predicate=lambda m: not m.exact)[-1]
+    assert 'goal inside an object' in failed.failure_reason and failed.failures >= 1
+
+
+def fixed_object(oid: int, centre, half: float) -> InteractionObject:
+    o = InteractionObject(id=oid, state=InteractionObject.MODELLED, operable=False, trace=0.01)
+    o.theta = [400.0, 400.0, 20.0]
+    o.centroid.x, o.centroid.y = float(centre[0]), float(centre[1])
+    for dx, dy in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+        o.footprint.points.append(Point32(x=float(centre[0] + dx * half),
+                                          y=float(centre[1] + dy * half)))
+    return o
+
+
+def test_simulation_baseline_rolls_out_candidates_and_avoids_a_fixed_object(ros_graph):
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
+    objects_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    start_planner(ros_graph, {'method': 'simulation', 'sim.replan_rate_hz': 2.0,
+                              'sim.candidate_count': 12, 'seed': 3})
+    for topic in ('/paip/objects', '/paip/ee_odom', '/paip/goal'):
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
+    centre, half = np.array([0.575, 0.28]), 0.05
+    pool = ObjectArray()
+    pool.objects = [fixed_object(4, centre, half)]
+    objects_pub.publish(pool)
+    odom_pub.publish(odom(START_XY))
+    goal_pub.publish(point(GOAL_XY))
+
+    ok = stats.wait_for(1, timeout=20.0, predicate=lambda m: m.exact)[-1]
+    assert ok.planner == 'simulation_bspline' and ok.solve_time_s > 0.0
+    plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) > 2)[-1]
+    xy = path_xy(plan)
+    assert np.allclose(xy[0], START_XY, atol=1e-9) and np.allclose(xy[-1], GOAL_XY, atol=1e-9)
+    # the chosen spline keeps the probe (radius 3 cm) off the fixed footprint
+    inside = np.all(np.abs(xy - centre) < half + 0.02, axis=1)
+    assert not inside.any()
+
+
+def test_bad_method_is_refused_with_exit_status_2(ros_graph):
+    process = start_planner(ros_graph, {'method': 'magic'})
+    assert process.wait(timeout=20.0) == 2
+    assert "'method' refused" in process.output()
