@@ -187,3 +187,13 @@ def test_simulation_planner_goes_around_a_fixed_object_and_refuses_an_occupied_g
         assert not occupied.success and 'goal inside perceived object 1' in occupied.reason
     finally:
         planner.close()
+
+
+def test_bench_baselines_command_writes_its_files(tmp_path):
+    from paip_bringup.baselines import bench_baselines
+    assert bench_baselines.main(['--scenarios', '2', '--candidates', '2', '--out',
+                                 str(tmp_path)]) == 0
+    lines = (tmp_path / 'bench_baselines.jsonl').read_text().splitlines()
+    assert len(lines) == 4
+    summary = (tmp_path / 'bench_baselines.json').read_text()
+    assert '"model"' in summary and '"simulation"' in summary
