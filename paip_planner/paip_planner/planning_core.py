@@ -202,45 +202,75 @@ class CostAwareOptimiser:
         return np.array(pts)
 
 
+class OmplSolver:
+    """An OMPL geometric planner on one tier (reused: clear() + a new problem definition)."""
+
+    needs_shortcut = False  # OMPL's PathSimplifier already reduced the path
+
+    def __init__(self, space: GridSpace, planner, simplify: bool = True):
+        _, og, _ = ompl_modules()
+        self.space = space
+        self.planner = planner
+        self.simplify = simplify
+        self.simplifier = og.PathSimplifier(space.si)
+
+    def solve(self, s: np.ndarray, g: np.ndarray, budget_s: float, deadline: float,
+              cost: np.ndarray) -> tuple[np.ndarray | None, str]:
+        """(path in cell coordinates, '') or (None, why not)."""
+        ob, _, _ = ompl_modules()
+        self.planner.clear()
+        pdef = ob.ProblemDefinition(self.space.si)
+        pdef.setStartAndGoalStates(*self.space.states(s, g))
+        self.planner.setProblemDefinition(pdef)
+        self.planner.solve(budget_s)
+        if not pdef.hasExactSolution():
+            return None, f'no exact solution within {budget_s:.4f} s'
+        og_path = pdef.getSolutionPath()
+        if self.simplify and time.perf_counter() < deadline:
+            self.simplifier.reduceVertices(og_path)
+        return np.array([[st[0], st[1]] for st in og_path.getStates()], dtype=float), ''
+
+
+def rrtconnect_solver(range_cells: float):
+    """Factory of the default solver: OMPL RRT-Connect with the given range."""
+    def make(space: GridSpace) -> OmplSolver:
+        _, og, _ = ompl_modules()
+        planner = og.RRTConnect(space.si)
+        planner.setRange(range_cells)
+        return OmplSolver(space, planner)
+    return make
+
+
 class GridPlanner:
     """RRT-Connect on the cost grid, free space first, operable cells when needed."""
 
     def __init__(self, range_cells: float = 10.0, cost_weight: float = 10.0,
                  free_first: bool = True, free_fraction: float = 0.4,
-                 cost_aware: bool = True, simplify: bool = True,
+                 cost_aware: bool = True,
                  expected_shape: tuple[int, int] | None = None, seed: int = 0,
-                 planner_factory=None):
+                 solver_factory=None):
         self.range_cells = range_cells
         self.cost_weight = cost_weight
         self.free_first = free_first
         self.free_fraction = free_fraction
         self.cost_aware = cost_aware
-        self.simplify = simplify
-        self.reserve_fraction = 0.25  # of the budget, kept for the exact check and slack
+        self.reserve_fraction = 0.25  # of the budget: the optimiser stops this early
+        self.post_fraction = 0.1      # of the budget: the search stops this early
         self.expected_shape = expected_shape
         self.rng = np.random.default_rng(seed)
-        self.planner_factory = planner_factory
+        self.solver_factory = solver_factory or rrtconnect_solver(range_cells)
         self.cost: np.ndarray | None = None
-        self._tiers: dict[str, tuple[GridSpace, object, object]] = {}
+        self._tiers: dict[str, tuple[GridSpace, object]] = {}
         self._shape: tuple[int, int] | None = None
-
-    def _make_planner(self, space: GridSpace):
-        _, og, _ = ompl_modules()
-        if self.planner_factory is not None:
-            return self.planner_factory(space.si)
-        planner = og.RRTConnect(space.si)
-        planner.setRange(self.range_cells)
-        return planner
 
     def set_map(self, cost: np.ndarray) -> None:
         """Validate and load a cost grid in [0, 1] (1 inoperable); ValueError on a bad grid."""
         grid = validate_grid(cost, self.expected_shape)
-        _, og, _ = ompl_modules()
         if grid.shape != self._shape:
             self._tiers = {}
             for name in ('free', 'operable'):
                 space = GridSpace(grid.shape)
-                self._tiers[name] = (space, self._make_planner(space), og.PathSimplifier(space.si))
+                self._tiers[name] = (space, self.solver_factory(space))
             self._shape = grid.shape
         self._labels = {}
         for name, traversable in (('free', grid <= 0.0), ('operable', grid < gg.INOPERABLE)):
@@ -278,7 +308,8 @@ class GridPlanner:
             tiers = ['free', 'operable']
         reasons = []
         for index, tier in enumerate(tiers):
-            remaining = deadline - time.perf_counter()
+            # keep post_fraction of the budget for shortening and the exact check
+            remaining = deadline - self.post_fraction * time_limit_s - time.perf_counter()
             share = self.free_fraction if index < len(tiers) - 1 else 1.0
             result = self._plan_tier(tier, start, goal, remaining * share, deadline)
             if result.success:
@@ -304,27 +335,20 @@ class GridPlanner:
 
     def _plan_tier(self, tier: str, start: np.ndarray, goal: np.ndarray, budget_s: float,
                    deadline: float) -> PlanResult:
-        space, planner, simplifier = self._tiers[tier]
-        ob, og, _ = ompl_modules()
+        space, solver = self._tiers[tier]
         s, g = self._snap(space, start), self._snap(space, goal)
         if not (space.point_valid(s) and space.point_valid(g)):
             return PlanResult(False, reason='start or goal cell too narrow for this tier')
         if budget_s <= 0.0:
             return PlanResult(False, reason='no time left')
-        planner.clear()
-        pdef = ob.ProblemDefinition(space.si)
-        pdef.setStartAndGoalStates(*space.states(s, g))
-        planner.setProblemDefinition(pdef)
-        planner.solve(budget_s)
-        if not pdef.hasExactSolution():
-            return PlanResult(False, reason=f'no exact solution within {budget_s:.4f} s')
-        og_path = pdef.getSolutionPath()
-        if self.simplify and time.perf_counter() < deadline:
-            simplifier.reduceVertices(og_path)
-        path = np.array([[st[0], st[1]] for st in og_path.getStates()], dtype=float)
+        path, why = solver.solve(s, g, budget_s, deadline, self.cost)
+        if path is None:
+            return PlanResult(False, reason=why)
         opt_deadline = deadline - self.reserve_fraction * self._limit_s
-        if tier == 'operable' and self.cost_aware and time.perf_counter() < deadline:
-            optimiser = CostAwareOptimiser(self.cost, space.valid_grid, self.cost_weight, self.rng)
+        shortcut = tier == 'operable' or solver.needs_shortcut
+        if self.cost_aware and shortcut and time.perf_counter() < opt_deadline:
+            weight = self.cost_weight if tier == 'operable' else 0.0
+            optimiser = CostAwareOptimiser(self.cost, space.valid_grid, weight, self.rng)
             path = optimiser.optimise(path, opt_deadline)
         return self._finish(tier, start, goal, path)
 
