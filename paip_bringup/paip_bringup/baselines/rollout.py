@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet as pb
-from pybullet_utils import bullet_client
 
 from paip_perception.geometry import convex_hull, polygon_centroid
 from paip_sim_bridge.scenario import GRAVITY_M_S2, ObjectSpec
@@ -120,8 +119,7 @@ class RolloutWorld:
 
     def __init__(self, cfg: RolloutConfig | None = None):
         self.cfg = cfg or RolloutConfig()
-        self._client = bullet_client.BulletClient(connection_mode=pb.DIRECT)
-        self.cid = self._client._client
+        self.cid = pb.connect(pb.DIRECT)
         self._state: int | None = None
         self._probe = -1
         self._constraint = -1
