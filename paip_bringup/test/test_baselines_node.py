@@ -176,3 +176,30 @@ def test_bad_method_is_refused_with_exit_status_2(ros_graph):
     process = start_planner(ros_graph, {'method': 'magic'})
     assert process.wait(timeout=20.0) == 2
     assert "'method' refused" in process.output()
+
+
+def test_model_baseline_follows_into_a_local_minimum_then_gives_up(ros_graph):
+    sim_clock(ros_graph)
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    start_planner(ros_graph, {'method': 'model', 'use_sim_time': True, 'give_up_after_s': 1.0})
+    for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[60:63, 20:80] = 100              # a cup opening towards the arm
+    grid[30:63, 20:23] = 100
+    grid[30:63, 77:80] = 100
+    map_pub.publish(cost_map_msg(grid))
+    odom_pub.publish(odom(START_XY))
+    goal_pub.publish(point(GOAL_XY))
+
+    partial = plans.wait_for(1, timeout=10.0, predicate=lambda m: len(m.poses) >= 2)[-1]
+    end = to_cells(path_xy(partial)[-1])
+    assert 23 <= end[0] < 77 and 30 <= end[1] < 60           # stuck inside the cup
+    assert gg.path_is_clear(grid / 100.0, to_cells(path_xy(partial)), limit=0.01)
+    gave_up = intents.wait_for(1, timeout=10.0,
+                               predicate=lambda m: m.mode == MotionIntent.UNREACHABLE)[-1]
+    assert gave_up.reason.startswith('no path for') and 'local minimum' in gave_up.reason

@@ -171,6 +171,7 @@ class BaselinePlannerNode(Node):
         self.objects: list[PerceivedObject] = []
         self.last_intent: tuple[int, np.ndarray, str] | None = None
         self.failing_since_s: float | None = None
+        self._planned_task: np.ndarray | None = None
         self.replans = 0
         self.failures = 0
         self.replan_times: deque[float] = deque()
@@ -261,6 +262,7 @@ class BaselinePlannerNode(Node):
             return self._warn(f'goal refused (frame "{msg.header.frame_id}" or non-finite)')
         with self.lock:
             self.task_target = np.array([msg.point.x, msg.point.y])
+        self.wake.set()   # plan for a new goal at once, not at the next (slow) tick
 
     def _on_objects(self, msg: ObjectArray) -> None:
         objects = perceived_from_msg(msg)
@@ -283,6 +285,7 @@ class BaselinePlannerNode(Node):
         with self.lock:
             self.task_target = target
             self.last_intent = None
+        self.wake.set()
         start = self.get_clock().now()
         result = Reach.Result()
         while rclpy.ok() and not self.stop.is_set():
@@ -341,6 +344,9 @@ class BaselinePlannerNode(Node):
     def _replan(self, ee: np.ndarray, task: np.ndarray,
                 objects: list[PerceivedObject]) -> None:
         t0 = time.perf_counter()
+        if self._planned_task is None or not np.array_equal(self._planned_task, task):
+            self.failing_since_s = None     # a new goal: its own give-up clock
+            self._planned_task = task.copy()
         if self.method == 'model':
             path, success, reason, definitive = self._plan_model(ee, task)
         else:
