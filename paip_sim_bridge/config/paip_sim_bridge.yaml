@@ -22,7 +22,7 @@
     robot_base_xyz: [0.575, -0.03, 0.25]
     # Joint positions at start and after reset, rad (control point at (0.575, 0.08, 0.10), tool
     # down).
-    home_joint_positions: [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.795, -1.3041]
+    home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
     # Joint damping of the simulated arm, N m s/rad.
     joint_damping: 0.05
     # Control-point height above the shelf while working; generated targets lie at this height.

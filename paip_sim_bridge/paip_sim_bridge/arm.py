@@ -18,7 +18,7 @@ URDF = 'kuka_iiwa/model.urdf'
 EE_LINK = 6
 EE_JACOBIAN_LOCAL = (0.0, 0.0, 0.0)  # calculateJacobian takes it in the URDF link frame
 ROBOT_BASE_XYZ = (0.575, -0.03, 0.25)
-HOME_JOINT_POSITIONS = (1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041)
+HOME_JOINT_POSITIONS = (1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0)
 ROBOT_FRICTION = 0.1
 HOLD_NATURAL_FREQUENCY_RAD_S = 20.0
 HOLD_DAMPING_RATIO = 1.0
@@ -102,6 +102,12 @@ class Arm:
         for j, value in zip(self.joints, q):
             pb.resetJointState(self.body, j, float(value), 0.0, physicsClientId=self.client)
         self.applied = np.zeros(self.n)
+
+    def set_state(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Put this model at a measured state (to compute torques for another simulator)."""
+        for j, value, rate in zip(self.joints, q, dq):
+            pb.resetJointState(self.body, j, float(value), float(rate),
+                               physicsClientId=self.client)
 
     def apply_torques(self, tau: np.ndarray) -> None:
         """Send joint torques for the next physics step (already checked)."""

@@ -309,7 +309,7 @@ def draw_theta(rng: np.random.Generator) -> tuple[list[float], float]:
         theta[i] = rng.uniform(1.05, 2.0) * THETA_MAX[i]
     mass = max(rng.uniform(0.3, 2.0), 2.0 * theta[1] * PHYSICS_DT_S,
                theta[2] / (MAX_FRICTION_COEFFICIENT * GRAVITY_M_S2))
-    return [_r(t) for t in theta], _r(mass)
+    return [_r(t) for t in theta], _r(mass + 10.0 ** -DECIMALS)
 
 
 def _draw_shape_dims(rng: np.random.Generator, shape: str, scale: float

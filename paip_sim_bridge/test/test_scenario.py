@@ -1,0 +1,112 @@
+"""Scenario generator: determinism, file round trips, validity of what it generates."""
+import json
+import pathlib
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from paip_sim_bridge import scenario as sc
+
+FIG8 = pathlib.Path(__file__).resolve().parents[1] / 'scenarios' / 'fig8_cabinet.yaml'
+
+
+def make(seed: int, **kw) -> sc.Scenario:
+    return sc.generate(sc.GeneratorConfig(seed=seed, **kw))
+
+
+def test_same_seed_same_scenario_byte_for_byte():
+    a, b = make(42, object_count=12, target_count=3), make(42, object_count=12, target_count=3)
+    assert a.to_yaml() == b.to_yaml()
+    assert a.to_json() == b.to_json()
+    assert make(43, object_count=12).to_yaml() != a.to_yaml()
+
+
+@pytest.mark.parametrize('suffix', ['.yaml', '.json'])
+def test_file_round_trip_is_exact(tmp_path, suffix):
+    original = make(7, object_count=15, fixed_probability=0.3, target_count=2)
+    path = tmp_path / f'cabinet{suffix}'
+    original.save(path)
+    loaded = sc.load(path)
+    assert loaded == original
+    assert loaded.to_yaml() == original.to_yaml()
+    if suffix == '.json':
+        assert json.loads(path.read_text())['objects'][0]['shape'] in sc.SHAPES
+
+
+def test_fig8_cabinet_file_loads_with_its_story():
+    cabinet = sc.load(FIG8)
+    water, plastic = cabinet.objects[0], cabinet.objects[1]
+    assert not water.operable() and water.operational_cost() == 1.0
+    assert plastic.operable() and plastic.operational_cost() < 0.2
+    assert len(cabinet.targets) == 1
+
+
+def test_hand_written_defaults_and_refusals():
+    fixed = sc.Scenario.from_dict({'objects': [{'shape': 'box', 'xy': [0.5, 0.3],
+                                                'dims': [0.05, 0.05, 0.2], 'fixed': True}],
+                                   'targets': [[0.6, 0.4, 0.1]]})
+    assert fixed.objects[0].theta == list(sc.THETA_MAX) and not fixed.objects[0].operable()
+    bad = [
+        {'objects': [{'shape': 'sphere', 'xy': [0.5, 0.3], 'dims': [0.05],
+                      'theta': [1, 1, 1]}], 'targets': [[0.6, 0.4, 0.1]]},
+        {'objects': [], 'targets': []},
+        {'objects': [], 'targets': [[0.6, 0.4]]},
+        {'objects': [{'shape': 'box', 'xy': [0.5, 0.3], 'dims': [0.05, 0.05],
+                      'theta': [1, 1, 1]}], 'targets': [[0.6, 0.4, 0.1]]},
+        {'objects': [{'shape': 'box', 'xy': [0.5, float('nan')], 'dims': [0.05, 0.05, 0.2],
+                      'theta': [1, 1, 1]}], 'targets': [[0.6, 0.4, 0.1]]},
+        {'colour': 'red', 'targets': [[0.6, 0.4, 0.1]]},
+    ]
+    for data in bad:
+        with pytest.raises(sc.ScenarioError):
+            sc.Scenario.from_dict(data)
+
+
+def test_generator_refuses_out_of_range_requests():
+    for kw in ({'object_count': 0}, {'object_count': 16}, {'target_count': 4},
+               {'fixed_probability': 1.5}, {'shapes': ('sphere',)}):
+        with pytest.raises(sc.ScenarioError):
+            make(1, **kw)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 15),
+       fixed=st.sampled_from([0.0, 0.3, 1.0]), targets=st.integers(1, 3))
+def test_generated_scenarios_are_buildable(seed, count, fixed, targets):
+    s = make(seed, object_count=count, fixed_probability=fixed, target_count=targets)
+    lo, hi = np.asarray(s.workspace_min_xy), np.asarray(s.workspace_max_xy)
+    keepout = np.asarray(sc.HOME_KEEPOUT)
+    polys = [o.footprint() for o in s.objects]
+    assert len(s.objects) == count and len(s.targets) == targets
+    for i, (o, poly) in enumerate(zip(s.objects, polys)):
+        assert np.all(poly >= lo) and np.all(poly <= hi)
+        assert not sc.convex_overlap(poly, keepout)
+        assert sc.MIN_HEIGHT_M <= o.height_m <= sc.MAX_HEIGHT_M
+        assert o.fixed or o.mass_kg >= 2.0 * o.theta[1] * sc.PHYSICS_DT_S
+        for other in polys[i + 1:]:
+            assert not sc.convex_overlap(poly, other)
+    for t in s.targets:
+        assert t[2] == pytest.approx(0.10)
+        for o, poly in zip(s.objects, polys):
+            if o.fixed:
+                assert not sc.point_in_convex(np.asarray(t[:2]), poly)
+
+
+def test_theta_spans_operable_and_inoperable():
+    objects = [o for seed in range(40) for o in make(seed, object_count=10).objects]
+    movable = [o for o in objects if not o.fixed]
+    operable = [o for o in movable if o.operable()]
+    assert 0.5 < len(operable) / len(movable) < 0.85
+    theta = np.array([o.theta for o in movable])
+    for i, limit in enumerate(sc.THETA_MAX):
+        assert np.any(theta[:, i] >= limit), f'no object inoperable through component {i}'
+    assert any(o.fixed for o in objects)
+    assert all(o.operational_cost() == 1.0 for o in objects if o.fixed)
+
+
+def test_fill_ratio_makes_objects_bigger():
+    small = make(3, object_count=8).achieved_fill_ratio()
+    big = make(3, object_count=8, fill_ratio=0.4).achieved_fill_ratio()
+    assert big > small and big > 0.25
