@@ -97,21 +97,33 @@ def obstacle_mask(grid: np.ndarray, unknown_is_obstacle: bool) -> np.ndarray:
     return mask
 
 
-def potential_field(obstacles: np.ndarray, goal: np.ndarray, cfg: ApfConfig
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """(potential H x W, distance to the nearest obstacle boundary H x W), in cells."""
-    h, w = obstacles.shape
+def repulsive_field(obstacles: np.ndarray, cfg: ApfConfig
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(repulsive potential, distance to the nearest obstacle boundary, depth inside objects).
+
+    Depends on the map only, so the planner computes it once per map, not once per query.
+    """
     mask = np.pad(obstacles, 1, constant_values=cfg.border_is_obstacle)
     dist = np.sqrt(squared_distance_transform(mask))[1:-1, 1:-1]
     rho = np.maximum(dist - 0.5, 0.05)                  # from the cell centre to the boundary
+    inv = np.where(rho < cfg.influence_distance, 1.0 / rho - 1.0 / cfg.influence_distance, 0.0)
+    depth = (np.sqrt(squared_distance_transform(~obstacles)) if obstacles.any()
+             else np.zeros(obstacles.shape))
+    return 0.5 * cfg.repulsive_gain * inv * inv, dist, depth
+
+
+def potential_field(obstacles: np.ndarray, goal: np.ndarray, cfg: ApfConfig,
+                    repulsive: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """(potential H x W, distance to the nearest obstacle boundary H x W), in cells."""
+    h, w = obstacles.shape
+    u_rep, dist, depth = repulsive if repulsive is not None else repulsive_field(obstacles, cfg)
     rows, cols = np.mgrid[0:h, 0:w] + 0.5
     d = np.hypot(cols - goal[0], rows - goal[1])
     r = cfg.quadratic_radius
     u_att = np.where(d <= r, 0.5 * d * d, r * d - 0.5 * r * r) * cfg.attractive_gain
-    inv = np.where(rho < cfg.influence_distance, 1.0 / rho - 1.0 / cfg.influence_distance, 0.0)
-    u = u_att + 0.5 * cfg.repulsive_gain * inv * inv
+    u = u_att + u_rep
     if obstacles.any():
-        depth = np.sqrt(squared_distance_transform(~obstacles))
         free_max = float(u[~obstacles].max()) if (~obstacles).any() else 0.0
         u = np.where(obstacles, free_max + 1.0 + depth * (1.0 + u_att.max()) + u_att, u)
     return u, dist
@@ -172,6 +184,7 @@ class ApfPlanner:
         self.cfg = cfg or ApfConfig()
         self.grid: np.ndarray | None = None
         self.obstacles: np.ndarray | None = None
+        self._repulsive: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     def set_map(self, grid: np.ndarray) -> None:
         """Load a cost grid (values as in nav_msgs/OccupancyGrid); ValueError when malformed."""
@@ -182,6 +195,7 @@ class ApfPlanner:
             raise ValueError('cost grid values must lie in -1..100')
         self.grid = grid.astype(np.int16)
         self.obstacles = obstacle_mask(self.grid, self.cfg.unknown_is_obstacle)
+        self._repulsive = repulsive_field(self.obstacles, self.cfg)
 
     def plan(self, start, goal) -> ApfResult:
         """Plan start -> goal (continuous cell coordinates)."""
@@ -204,7 +218,7 @@ class ApfPlanner:
             return ApfResult(False, reason=f'goal inside an object (cost {value}): the '
                              'model-based planner does not push')
         cfg = self.cfg
-        u, dist = potential_field(self.obstacles, goal, cfg)
+        u, dist = potential_field(self.obstacles, goal, cfg, self._repulsive)
         max_steps = cfg.max_steps or 4 * (h + w)
         cells, failure = descend(u, self.obstacles, (int(start[0]), int(start[1])), goal,
                                  cfg.goal_tolerance, max_steps)
