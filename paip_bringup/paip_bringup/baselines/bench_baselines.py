@@ -7,7 +7,8 @@ home pose to each target. This isolates the planners from perception and measure
 call costs and how often it yields a path at all; closed-loop success is the experiments' job.
 
 Writes DIR/bench_baselines.jsonl (one line per query and method) and DIR/bench_baselines.json
-(per method: plan success rate, failure reasons, solve time median and p99), and prints it.
+(per method: plan success rate, failure reasons, solve time median and p99; for the model
+method also the once-per-cost-map field set-up time), and prints it.
 """
 from __future__ import annotations
 
@@ -85,6 +86,7 @@ def run(seed: int, scenarios: int, objects: int, fixed_probability: float, targe
     sim = SimulationPlanner(SimPlannerConfig(candidate_count=candidates,
                                              rollout=RolloutConfig()), seed=seed)
     rows = []
+    map_times_ms: list[float] = []
     origin = np.asarray(ORIGIN)
     try:
         for i in tqdm(range(scenarios), desc='scenarios'):
@@ -92,7 +94,10 @@ def run(seed: int, scenarios: int, objects: int, fixed_probability: float, targe
                                                 fixed_probability=fixed_probability,
                                                 target_count=targets))
             pool = perceived(scenario)
-            apf.set_map(cost_map(pool))
+            grid = cost_map(pool)
+            t_map = time.perf_counter()
+            apf.set_map(grid)
+            map_times_ms.append((time.perf_counter() - t_map) * 1e3)
             start = np.asarray(HOME_EE_XY)
             for t, target in enumerate(scenario.targets):
                 goal = np.asarray(target[:2])
@@ -110,6 +115,9 @@ def run(seed: int, scenarios: int, objects: int, fixed_probability: float, targe
                                  [o.time_s for o in s.outcomes]) * 1e3) if s.outcomes else 0.0})
     finally:
         sim.close()
+    for row in rows:
+        if row['method'] == 'model':
+            row['set_map_ms'] = map_times_ms[row['scenario_seed'] - seed]
     return rows
 
 
@@ -135,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
                'wall_time_s': time.perf_counter() - t0}
     for method in ('model', 'simulation'):
         summary[method] = _summary([r for r in rows if r['method'] == method])
+    summary['model']['set_map_median_ms'] = float(np.median(
+        [r['set_map_ms'] for r in rows if r['method'] == 'model']))
     sim_rows = [r for r in rows if r['method'] == 'simulation']
     summary['simulation']['rollout_median_ms'] = float(np.median(
         [r['rollout_median_ms'] for r in sim_rows if r['rollouts']]))
