@@ -14,6 +14,7 @@ setup(
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/ament_index/resource_index/paip_verbs', ['resource/paip_verbs/' + PACKAGE]),
+        ('share/' + PACKAGE + '/scenarios', glob('test/scenarios/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -1,0 +1,132 @@
+"""The closed loop with the real bridge: sim_bridge (lockstep) + impedance_controller.
+
+Both start from their installed executables; the bridge runs in lockstep, so every physics step
+waits for the controller's answer and the run is deterministic whatever the machine's load.
+Tracking is judged on the bridge's own /paip/ee_odom (not the controller's kinematics).
+"""
+import pathlib
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, PoseStamped
+from nav_msgs.msg import Odometry, Path
+from paip_msgs.msg import ObjectArray, TactileArray
+
+from paip_control.path_follower import project_onto_polyline
+from paip_control.scenarios import bridge_params
+
+SCENARIOS = pathlib.Path(__file__).resolve().parent / 'scenarios'
+CONFIG = pathlib.Path(__file__).resolve().parents[1] / 'config' / 'paip_control.yaml'
+L_PATH = np.array([[0.575, 0.08], [0.575, 0.30], [0.46, 0.30]])
+FORCE_LIMIT_N = 15.0
+pytestmark = pytest.mark.integration
+
+
+def stamp_s(msg):
+    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+
+
+def path_msg(points):
+    msg = Path()
+    msg.header.frame_id = 'world'
+    for x, y in points:
+        pose = PoseStamped()
+        pose.header.frame_id = 'world'
+        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+        pose.pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+def controller_status(msg):
+    return {'state': msg.status[0].message} | {kv.key: kv.value for kv in msg.status[0].values}
+
+
+def start_loop(ros_graph, scenario):
+    """Bridge + controller, running; returns the collectors."""
+    ros_graph.start_executable('paip_sim_bridge', 'sim_bridge',
+                               params=bridge_params(SCENARIOS / scenario, lockstep=True))
+    ros_graph.start_executable('paip_control', 'impedance_controller', params_file=CONFIG,
+                               params={'plan_timeout_s': 0.0, 'force_limit_n': FORCE_LIMIT_N})
+    topics = {
+        'odom': ros_graph.subscribe(Odometry, '/paip/ee_odom', 500),
+        'ref': ros_graph.subscribe(PointStamped, '/paip/control/reference', 500),
+        'tactile': ros_graph.subscribe(TactileArray, '/paip/tactile', 500),
+        'diag': ros_graph.subscribe(DiagnosticArray, '/diagnostics', 100),
+        'truth': ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', 10),
+    }
+    ros_graph.wait_for_subscribers('/paip/plan', timeout=60.0)
+    # The loop runs once the controller answers the bridge's states.
+    topics['ref'].wait_for(1, timeout=60.0)
+    return topics
+
+
+def run_l_path(ros_graph, topics, sim_seconds):
+    pub = ros_graph.publisher(Path, '/paip/plan')
+    pub.publish(path_msg(L_PATH))
+    start = stamp_s(topics['odom'].latest)
+
+    def done(_msg):
+        odom = topics['odom'].latest
+        return odom is not None and stamp_s(odom) - start > sim_seconds
+
+    ros_graph.wait_until(lambda: done(None), 240.0, f'{sim_seconds} s of sim time')
+    return start
+
+
+def tracking_errors(topics, start):
+    """(reference error, distance to the L path) of every odometry sample after start."""
+    refs = {round(stamp_s(m), 6): np.array([m.point.x, m.point.y]) for m in topics['ref'].messages}
+    ref_err, path_err = [], []
+    for m in topics['odom'].messages:
+        t = stamp_s(m)
+        if t <= start:
+            continue
+        x = np.array([m.pose.pose.position.x, m.pose.pose.position.y])
+        if round(t, 6) in refs:
+            ref_err.append(np.linalg.norm(refs[round(t, 6)] - x))
+        path_err.append(np.linalg.norm(project_onto_polyline(L_PATH, x)[1] - x))
+    return np.asarray(ref_err), np.asarray(path_err)
+
+
+def max_tactile_force(topics):
+    return max((e.normal_force_n for m in topics['tactile'].messages for e in m.elements),
+               default=0.0)
+
+
+def test_empty_cabinet_l_path_tracked_under_5_mm_rms_and_stops_at_the_end(ros_graph):
+    topics = start_loop(ros_graph, 'empty_cabinet.yaml')
+    start = run_l_path(ros_graph, topics, sim_seconds=12.0)
+    ref_err, path_err = tracking_errors(topics, start)
+    assert len(ref_err) > 0.8 * 12.0 * 240         # a reference for (almost) every state
+    assert np.sqrt(np.mean(ref_err ** 2)) < 0.005
+    assert np.sqrt(np.mean(path_err ** 2)) < 0.005
+    final = topics['odom'].latest.pose.pose
+    assert np.hypot(final.position.x - 0.46, final.position.y - 0.30) < 0.005
+    assert abs(final.position.z - 0.10) < 0.005
+    speed = np.linalg.norm([topics['odom'].latest.twist.twist.linear.x,
+                            topics['odom'].latest.twist.twist.linear.y])
+    assert speed < 0.005
+    status = controller_status(topics['diag'].latest)
+    assert status['state'] == 'HOLD' and status['reason'] == 'at end of plan'
+
+
+def test_light_box_is_pushed_under_the_force_limit(ros_graph):
+    topics = start_loop(ros_graph, 'light_box.yaml')
+    initial = topics['truth'].wait_for(1, timeout=30.0)[0].objects[0].pose.position
+    run_l_path(ros_graph, topics, sim_seconds=12.0)
+    box = topics['truth'].latest.objects[0].pose.position
+    assert initial.x - box.x > 0.05                 # pushed along -x by the second leg
+    assert 0.0 < max_tactile_force(topics) < FORCE_LIMIT_N
+
+
+def test_fixed_box_is_never_pressed_beyond_the_force_limit(ros_graph):
+    topics = start_loop(ros_graph, 'fixed_box.yaml')
+    run_l_path(ros_graph, topics, sim_seconds=12.0)
+    peak = max_tactile_force(topics)
+    assert 3.0 < peak < FORCE_LIMIT_N               # it pressed, but never beyond the limit
+    states = {controller_status(m)['state'] for m in topics['diag'].messages}
+    assert states & {'HOLD', 'BACKOFF'}
+    odom = topics['odom'].latest.pose.pose.position
+    assert odom.x < 0.70                            # it did not get through the box
