@@ -1,0 +1,170 @@
+"""The installed `sim_bridge` executable on a real ROS graph: topics, services, commands."""
+import math
+
+import numpy as np
+import pybullet as pb
+import pytest
+import yaml
+from paip_msgs.msg import ObjectArray, ProximityArray, TactileArray
+from paip_msgs.srv import LoadScenario
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, Arm
+from paip_sim_bridge.scenario import GeneratorConfig, generate
+
+pytestmark = pytest.mark.integration
+
+BEST_EFFORT = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+FRONT = [0.575, 0.19]  # box face 2.8 cm in front of the last link at home
+AWAY = [0.40, 0.50]
+
+
+def scenario_file(tmp_path, xy, name='one_box', theta=(300.0, 50.0, 15.0), mass=2.0):
+    path = tmp_path / f'{name}.yaml'
+    path.write_text(yaml.safe_dump({
+        'name': name,
+        'objects': [{'shape': 'box', 'xy': list(xy), 'dims': [0.06, 0.06, 0.15],
+                     'mass_kg': mass, 'theta': list(theta)}],
+        'targets': [[0.70, 0.45, 0.10]]}))
+    return str(path)
+
+
+def stamp_s(msg) -> float:
+    t = msg.clock if isinstance(msg, Clock) else msg.header.stamp
+    return t.sec + 1e-9 * t.nanosec
+
+
+def start_bridge(ros_graph, **params):
+    return ros_graph.start_executable('paip_sim_bridge', 'sim_bridge', params=params)
+
+
+def test_clock_proximity_ground_truth_and_scenario_services(ros_graph, tmp_path):
+    start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT), real_time_factor=1.0)
+    clock = ros_graph.subscribe(Clock, '/clock', BEST_EFFORT)
+    prox = ros_graph.subscribe(ProximityArray, '/paip/proximity')
+    truth = ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED)
+    first = clock.wait_for(1, timeout=30.0)[0]
+    later = clock.wait_for(1, timeout=10.0,
+                           predicate=lambda m: stamp_s(m) > stamp_s(first) + 0.2)[0]
+    assert stamp_s(later) > stamp_s(first)
+    near = prox.wait_for(1, timeout=10.0)[-1]
+    ranges = np.asarray(near.ranges)
+    assert len(ranges) == 128 and len(near.origins) == 3 * 128
+    assert ranges.min() < 0.04 and np.sum(ranges < near.max_range_m) > 0
+    gt = truth.wait_for(1, timeout=10.0)[-1]
+    assert len(gt.objects) == 1 and gt.objects[0].operable
+    np.testing.assert_allclose(gt.objects[0].theta, [300.0, 50.0, 15.0])
+
+    moved = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
+                                   LoadScenario.Request(scenario_file=scenario_file(
+                                       tmp_path, AWAY, 'away')))
+    assert moved.success, moved.message
+    prox.clear()
+    prox.wait_for(5, timeout=10.0,
+                  predicate=lambda m: np.all(np.asarray(m.ranges) == m.max_range_m))
+
+    def load_seed(seed):
+        response = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
+                                          LoadScenario.Request(seed=seed, object_count=6,
+                                                               fixed_probability=0.2,
+                                                               target_count=2))
+        assert response.success and response.object_count == 6, response.message
+        assert len(response.targets) == 2
+        expected = generate(GeneratorConfig(seed=seed, object_count=6, fixed_probability=0.2,
+                                            target_count=2))
+
+        def at_rest_poses(msg):
+            return len(msg.objects) == 6 and all(
+                math.hypot(o.pose.position.x - e.xy[0], o.pose.position.y - e.xy[1]) < 2e-3
+                for o, e in zip(msg.objects, expected.objects))
+        truth.wait_for(1, timeout=10.0, predicate=at_rest_poses)
+        return expected
+
+    first_five = load_seed(5)
+    load_seed(6)
+    assert load_seed(5) == first_five
+    reset = ros_graph.call_service(Trigger, '/paip/sim/reset', Trigger.Request())
+    assert reset.success
+    bad = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
+                                 LoadScenario.Request(scenario_file=str(tmp_path / 'none.yaml')))
+    assert not bad.success and 'cannot read' in bad.message
+
+
+class PushController(Node):
+    """Test-side controller: Cartesian impedance towards a goal moving at 0.1 m/s (sim time)."""
+
+    def __init__(self, context, goal_y):
+        super().__init__('push_controller', context=context)
+        self.client = pb.connect(pb.DIRECT)
+        self.arm = Arm(self.client)
+        self.arm.reset(HOME_JOINT_POSITIONS)
+        self.start = self.arm.ee_state().position.copy()
+        self.goal_y = goal_y
+        self.t0 = None
+        self.pub = self.create_publisher(Float64MultiArray, '/paip/effort_command', 10)
+        self.create_subscription(JointState, '/joint_states', self.on_state, 10)
+
+    def on_state(self, msg):
+        t = stamp_s(msg)
+        self.t0 = t if self.t0 is None else self.t0
+        self.arm.set_state(np.asarray(msg.position), np.asarray(msg.velocity))
+        goal = self.start.copy()
+        goal[1] = min(self.goal_y, self.start[1] + 0.1 * (t - self.t0))
+        self.pub.publish(Float64MultiArray(data=self.arm.impedance_torques(goal).tolist()))
+
+    def close(self):
+        pb.disconnect(self.client)
+
+
+def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
+    tactile = ros_graph.subscribe(TactileArray, '/paip/tactile')
+    truth = ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED)
+    controller = ros_graph.add_node(PushController(ros_graph.context, goal_y=0.20))
+    try:
+        start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT), mode='lockstep',
+                     lockstep_timeout_s=0.5)
+        pressed = tactile.wait_for(1, timeout=60.0, predicate=lambda m: any(
+            e.normal_force_n > 2.0 for e in m.elements))[0]
+        element = max(pressed.elements, key=lambda e: e.normal_force_n)
+        n = np.array([element.normal.x, element.normal.y])
+        # the wrist also touches the box's top edge: judge the normal in the shelf plane
+        assert element.in_contact and n[1] / np.linalg.norm(n) < -0.8
+        assert element.link_name.startswith('lbr_iiwa_link_')
+        assert pressed.unit_count == 32
+        truth.wait_for(1, timeout=20.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
+    finally:
+        controller.close()
+
+
+def test_malformed_effort_commands_are_refused(ros_graph, tmp_path):
+    bridge = start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, AWAY),
+                          real_time_factor=1.0)
+    joints = ros_graph.subscribe(JointState, '/joint_states')
+    first = joints.wait_for(1, timeout=30.0)[0]
+    q0 = np.asarray(first.position)
+    pub = ros_graph.publisher(Float64MultiArray, '/paip/effort_command')
+    ros_graph.wait_for_subscribers('/paip/effort_command')
+    for _ in range(20):
+        pub.publish(Float64MultiArray(data=[50.0, 50.0, 50.0]))
+        pub.publish(Float64MultiArray(data=[float('nan')] + [50.0] * 6))
+    ros_graph.wait_until(lambda: 'effort command rejected' in bridge.output(), 10.0,
+                         'the rejection warning')
+    t_sent = stamp_s(joints.latest)
+    later = joints.wait_for(1, timeout=10.0, predicate=lambda m: stamp_s(m) > t_sent + 0.5)[0]
+    assert np.max(np.abs(np.asarray(later.position) - q0)) < 1e-3
+    assert np.max(np.abs(np.asarray(later.effort))) < 300.0
+    pub.publish(Float64MultiArray(data=[1000.0] + [0.0] * 6))
+    ros_graph.wait_until(lambda: 'clamped' in bridge.output(), 10.0, 'the clamping warning')
+
+
+def test_refuses_bad_parameters(ros_graph):
+    bridge = start_bridge(ros_graph, object_count=40)
+    assert bridge.wait(timeout=30.0) == 2
+    assert 'object_count' in bridge.output()
