@@ -1,5 +1,5 @@
 # Parameters of paip_perception (node tactile_estimator). Meanings and ranges: PARAMS in
-# paip_perception/tactile_estimator_node.py (ros2 param describe shows them too).
+# paip_perception/tactile_estimator_node.py (each ParamSpec carries its description).
 /**:
   ros__parameters:
     workspace_min_xy: [0.3, 0.05]
@@ -8,7 +8,7 @@
     frame_id: 'world'
     publish_rate_hz: 20.0
     theta_max: [400.0, 400.0, 20.0]
-    trace_conf: 25.0
+    trace_conf: 100.0
     min_samples: 30
     force_noise_std_n: 0.2
     prior_std_scale: 1.0
@@ -18,10 +18,14 @@
     gate_warmup_samples: 30
     max_consecutive_rejections: 20
     stall_force_n: 21.0
-    stall_samples: 5
+    stall_samples: 3
     confidence_z: 2.0
     reuse_angle_deg: 30.0
     onset_skip_samples: 2
+    velocity_source: 'contact'
+    block_samples: 8
+    velocity_window_samples: 24
+    robot_base_xyz: [0.575, -0.03, 0.25]
     cluster_radius_m: 0.02
     contact_association_m: 0.03
     point_resolution_m: 0.003

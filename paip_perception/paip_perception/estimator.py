@@ -55,10 +55,10 @@ class EstimatorConfig:
     gate_sigma: float = 4.0
     gate_warmup_samples: int = 30
     max_consecutive_rejections: int = 20
-    trace_conf: float = 25.0
+    trace_conf: float = 100.0
     min_samples: int = 30
     stall_force_n: float = 21.0
-    stall_samples: int = 5
+    stall_samples: int = 3
     confidence_z: float = 2.0
 
 

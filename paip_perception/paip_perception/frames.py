@@ -12,12 +12,17 @@ import numpy as np
 
 @dataclass(frozen=True)
 class ContactReading:
-    """One skin unit in contact: world contact point, unit normal (object -> skin), force."""
+    """One skin unit in contact: world contact point, unit normal (object -> skin), force.
+
+    velocity is the contact point's world velocity when the arm's kinematics gave it.
+    """
 
     unit_id: int
     point: np.ndarray
     normal: np.ndarray
     force_n: float
+    link_name: str = ''
+    velocity: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

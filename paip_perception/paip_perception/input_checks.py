@@ -100,10 +100,15 @@ def check_proximity(stamp_s: float, unit_ids: Sequence[int], origins: Sequence[f
 def check_tactile(stamp_s: float, elements: Sequence[tuple], workspace: Workspace,
                   max_force_n: float = 1e4, margin_m: float = 0.05,
                   ) -> tuple[TactileFrame, Counter]:
-    """Validate contacts given as (unit_id, in_contact, point3, normal3, force_n) tuples."""
+    """Validate contacts given as (unit_id, in_contact, point3, normal3, force_n[, link]).
+
+    The optional sixth field is the skin unit's link name (for the contact's velocity).
+    """
     reasons: Counter = Counter()
     contacts: list[ContactReading] = []
-    for unit_id, in_contact, point, normal, force in elements:
+    for element in elements:
+        unit_id, in_contact, point, normal, force = element[:5]
+        link = str(element[5]) if len(element) > 5 else ''
         if not in_contact:
             continue
         p = np.asarray(point, dtype=float)
@@ -120,7 +125,7 @@ def check_tactile(stamp_s: float, elements: Sequence[tuple], workspace: Workspac
             reasons['out_of_workspace'] += 1
         else:
             contacts.append(ContactReading(int(unit_id), p, nrm / np.linalg.norm(nrm),
-                                           float(force)))
+                                           float(force), link))
     return TactileFrame(stamp_s, contacts), reasons
 
 

@@ -11,19 +11,35 @@ J(q) q_dot and F the interaction force. Here, per object in contact:
   later touches in about the same direction (within reuse_angle_deg), so that dx stays the
   object's displacement from where it rested (the spring term k dx needs that) even when the
   arm lets go and comes back. A touch in a new direction starts a new reference.
-- dx_dot = (v_ee + omega_ee x (p_contact - p_ee)) . n, from the EE twist of /paip/ee_odom.
-  The bridge computes that twist as J(q) q_dot at the EE control point, so this is the
-  velocity J(q_c) q_dot of the contact point as a point of the EE link: exact for contacts
-  on the last link, first order for the links above it (the arm holds the tool's rotation),
-  and far less noisy than differentiating contact points.
-- F = sum_i F_i (-normal_i . n): the normal forces of all units touching the object,
-  projected on the push direction.
+- dx_dot, by velocity_source:
+  'contact' (default): the slope of the contact displacement dx over the block (below). The
+  contact location moves with the object, whatever the arm does at it.
+  'kinematics': v_c . n with v_c = J(q_c) q_dot, the velocity of the contact point as a point
+  of the link it touches (contact_kinematics.py, from /joint_states), the paper's formula.
+  'ee_twist': the EE twist of /paip/ee_odom, v_ee + omega_ee x (p_c - p_ee).
+  Why 'contact': in the simulated cabinet the arm mostly pushes with the rim of the wrist
+  link (lbr_iiwa_link_6) at an object's top edge; the link's material point slides along the
+  edge, so J(q_c) q_dot was 2 to 4 times the object's speed (55 to 120 mm/s against 14 to
+  40 mm/s measured) and the EE twist as far off, while the contact location followed the
+  object's true displacement within about 1 mm.
+- Blocks: consecutive frames are averaged in non-overlapping blocks of block_samples (even):
+  psi = [mean dx, dx_dot, mean F] per block. The model is linear, so block means obey it
+  too. Why: the simulated contact chatters at the Nyquist rate (measured: force alternating
+  25 / 10.7 N and object speed 38 / 22 mm/s on successive 240 Hz steps, while the two-step
+  mean matched k dx + c v + f within 0.4 N); an even block cancels that, and non-overlapping
+  blocks keep the force errors of the pairs independent, so the covariance stays honest.
+  For 'contact', dx_dot is the slope over a longer window of velocity_window_samples frames
+  centred on the block: the contact location jitters by about 0.3 mm, which gave 5 to 9 mm/s
+  of slope noise over an 8-frame block against speeds of 15 to 35 mm/s, and noise in a
+  regressor biases its coefficient towards zero (c came out 30 to 60 % low); over 0.1 s
+  the noise drops about fivefold while a push profile of 1 s period passes almost unchanged.
 The first onset_skip_samples pairs after each onset are dropped: impact spikes are inertia,
 not the object's steady response.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import deque
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,6 +54,9 @@ class InteractionConfig:
     onset_skip_samples: int = 2
     min_horizontal_normal: float = 0.3
     min_speed_for_direction_m_s: float = 0.005
+    velocity_source: str = 'contact'
+    block_samples: int = 8
+    velocity_window_samples: int = 24
 
 
 @dataclass(frozen=True)
@@ -61,6 +80,11 @@ class _Track:
     in_contact: bool = False
     since_onset: int = 0
     last_dx_m: float | None = None
+    window: deque = field(default_factory=deque)
+    since_block: int = 0
+
+
+VELOCITY_SOURCES = ('contact', 'kinematics', 'ee_twist')
 
 
 class InteractionTracker:
@@ -84,6 +108,8 @@ class InteractionTracker:
         if track is not None:
             track.in_contact = False
             track.last_dx_m = None
+            track.window.clear()
+            track.since_block = 0
 
     def direction(self, object_id: int) -> np.ndarray | None:
         """The object's current push direction (unit, shelf plane), if it was ever touched."""
@@ -123,8 +149,51 @@ class InteractionTracker:
             return None, step_m
         normals = np.array([c.normal for c in contacts])
         force = float((forces * (-(normals[:, :2] @ n))).sum())
-        dx_dot = float(ee.point_velocity(point)[:2] @ n)
-        return InteractionPair(stamp_s, dx, dx_dot, force, n.copy(), point[:2].copy()), step_m
+        velocity = np.nan
+        if self.config.velocity_source == 'ee_twist' or (
+                self.config.velocity_source == 'kinematics'
+                and any(c.velocity is None for c in contacts)):
+            velocity = float(ee.point_velocity(point)[:2] @ n)
+        elif self.config.velocity_source == 'kinematics':
+            v = (weights[:, None] * np.array([c.velocity for c in contacts])).sum(axis=0)
+            velocity = float(v[:2] @ n)
+        return self._block(track, stamp_s, dx, velocity, force, point[:2]), step_m
+
+    def _block(self, track: _Track, stamp_s: float, dx: float, velocity: float, force: float,
+               contact_xy: np.ndarray) -> InteractionPair | None:
+        """Collect a frame; every block_samples frames, the pair of the centred block.
+
+        The block sits in the middle of the velocity window, so the pair lags by half a window;
+        nothing is lost but the edges of each contact episode.
+        """
+        block = max(1, self.config.block_samples)
+        span = block
+        if self.config.velocity_source == 'contact':
+            span = max(block, self.config.velocity_window_samples)
+        track.window.append((stamp_s, dx, velocity, force, contact_xy.copy()))
+        if len(track.window) > span:
+            track.window.popleft()
+        track.since_block += 1
+        if len(track.window) < span or track.since_block < block:
+            return None
+        track.since_block = 0
+        rows = list(track.window)
+        lo = (span - block) // 2
+        centre = rows[lo:lo + block]
+        t_c = np.array([r[0] for r in centre])
+        if self.config.velocity_source == 'contact':
+            t = np.array([r[0] for r in rows])
+            x = np.array([r[1] for r in rows])
+            tc = t - t.mean()
+            denom = float(tc @ tc)
+            if denom <= 0.0:
+                return None
+            dx_dot = float(tc @ (x - x.mean())) / denom
+        else:
+            dx_dot = float(np.mean([r[2] for r in centre]))
+        return InteractionPair(float(t_c.mean()), float(np.mean([r[1] for r in centre])),
+                               dx_dot, float(np.mean([r[3] for r in centre])),
+                               track.direction.copy(), np.mean([r[4] for r in centre], axis=0))
 
     def _onset_direction(self, normal: np.ndarray, ee: EeState) -> np.ndarray | None:
         """Push direction at onset: -normal in the shelf plane, else the EE velocity."""
@@ -147,3 +216,5 @@ class InteractionTracker:
         track.in_contact = True
         track.since_onset = 0
         track.last_dx_m = None
+        track.window.clear()
+        track.since_block = 0

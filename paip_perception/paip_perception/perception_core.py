@@ -5,10 +5,11 @@ node runs.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
 from paip_perception.frames import EeState, ProximityScan, TactileFrame
 from paip_perception.interaction import InteractionConfig, InteractionPair
@@ -39,13 +40,15 @@ class PerceptionCore:
     def __init__(self, workspace: Workspace, pool_config: PoolConfig | None = None,
                  estimator_config: EstimatorConfig | None = None,
                  interaction_config: InteractionConfig | None = None,
-                 unmodelled_prior_cost: float = 0.5, mark_ee_free: bool = True) -> None:
+                 unmodelled_prior_cost: float = 0.5, mark_ee_free: bool = True,
+                 kinematics: ArmKinematics | None = None) -> None:
         self.workspace = workspace
         self.pool = MemoryPool(workspace, pool_config, estimator_config, interaction_config)
         self.grid = ObservedGrid(workspace)
         self.unmodelled_prior_cost = unmodelled_prior_cost
         self.mark_ee_free = mark_ee_free
         self.latest_ee: EeState | None = None
+        self.kinematics = kinematics
 
     def reset(self) -> None:
         """Empty the pool and the grid."""
@@ -59,8 +62,20 @@ class PerceptionCore:
         if self.mark_ee_free:
             self.grid.mark_free(ee.position[None, :2])
 
+    def on_joint_state(self, names: list[str], q: np.ndarray, qd: np.ndarray) -> bool:
+        """Latest joint state for the contact velocities; False when it cannot be used."""
+        if self.kinematics is None:
+            return False
+        return self.kinematics.set_state(names, q, qd)
+
     def on_tactile(self, frame: TactileFrame) -> list[tuple[int, InteractionPair | None, str]]:
-        """Update the pool's estimates from one tactile frame (paired with the latest EE)."""
+        """Update the pool's estimates from one tactile frame (paired with the latest states)."""
+        if self.kinematics is not None and self.kinematics.has_state:
+            contacts = []
+            for c in frame.contacts:
+                v = self.kinematics.point_velocity(c.link_name, c.point) if c.link_name else None
+                contacts.append(replace(c, velocity=v))
+            frame = TactileFrame(frame.stamp_s, contacts)
         return self.pool.add_contacts(frame, self.latest_ee)
 
     def on_proximity(self, scan: ProximityScan) -> None:

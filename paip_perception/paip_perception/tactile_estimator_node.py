@@ -15,6 +15,7 @@ from collections import Counter
 import numpy as np
 from geometry_msgs.msg import Point, Point32, Polygon, Pose
 from nav_msgs.msg import OccupancyGrid, Odometry
+from sensor_msgs.msg import JointState
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
@@ -22,6 +23,7 @@ from std_srvs.srv import Trigger
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_msgs.msg import InteractionObject, ObjectArray, ProximityArray, TactileArray
+from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
 from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
 from paip_perception.interaction import InteractionConfig
@@ -38,7 +40,7 @@ PARAMS = [
               0.5, 200.0),
     ParamSpec('theta_max', [400.0, 400.0, 20.0],
               'Capability limits [k N/m, c N s/m, f N]: reaching any one means inoperable.'),
-    ParamSpec('trace_conf', 25.0, 'T_conf: theta is MODELLED once Tr(P) <= this.', 1e-6, 1e9),
+    ParamSpec('trace_conf', 100.0, 'T_conf: theta is MODELLED once Tr(P) <= this.', 1e-6, 1e9),
     ParamSpec('min_samples', 30, 'Interaction pairs needed before convergence counts.', 3, 100000),
     ParamSpec('force_noise_std_n', 0.2, 'Skin force noise std (floor of the residual std), N.',
               1e-4, 100.0),
@@ -55,13 +57,22 @@ PARAMS = [
               'Constant term of the stall bound k_max dx + c_max dx_dot + this: force above it'
               ' proves the object inoperable. Keep below the controller force limit, N.',
               0.5, 1000.0),
-    ParamSpec('stall_samples', 5, 'Consecutive pairs above the stall bound to flag.', 1, 10000),
+    ParamSpec('stall_samples', 3, 'Consecutive pairs above the stall bound to flag.', 1, 10000),
     ParamSpec('confidence_z', 2.0, 'z of the lower bound that proves a limit before converging.',
               0.0, 10.0),
     ParamSpec('reuse_angle_deg', 30.0, 'A re-touch within this angle keeps the dx reference.',
               0.0, 180.0),
     ParamSpec('onset_skip_samples', 2, 'Pairs dropped after each contact onset (impact).',
               0, 1000),
+    ParamSpec('velocity_source', 'contact',
+              'dx_dot from: the contact track (slope of dx), the arm kinematics J(q_c) q_dot'
+              ' (needs /joint_states) or the EE twist.', choices=('contact', 'kinematics',
+                                                                  'ee_twist')),
+    ParamSpec('block_samples', 8, 'Frames averaged into one interaction pair (even: cancels'
+              ' contact chatter).', 1, 1000),
+    ParamSpec('velocity_window_samples', 24, 'Frames of the centred dx_dot line fit.', 2, 10000),
+    ParamSpec('robot_base_xyz', [0.575, -0.03, 0.25],
+              'Arm base position in world, m (for velocity_source kinematics).'),
     ParamSpec('cluster_radius_m', 0.02, 'A hit this close to an object point joins it, m.',
               0.001, 0.5),
     ParamSpec('contact_association_m', 0.03, 'A contact this close to an object touches it, m.',
@@ -98,6 +109,11 @@ class TactileEstimatorNode(Node):
             raise ParameterError(f'workspace refused: {error}') from None
         if len(p.theta_max) != 3 or min(p.theta_max) <= 0:
             raise ParameterError('parameter theta_max refused: needs 3 positive values')
+        kinematics = None
+        if p.velocity_source == 'kinematics':
+            if len(p.robot_base_xyz) != 3:
+                raise ParameterError('parameter robot_base_xyz refused: needs 3 values')
+            kinematics = ArmKinematics(base_xyz=p.robot_base_xyz)
         self.core = PerceptionCore(
             self.workspace,
             PoolConfig(p.cluster_radius_m, p.contact_association_m, p.point_resolution_m,
@@ -106,16 +122,20 @@ class TactileEstimatorNode(Node):
                             p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
                             p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
                             p.min_samples, p.stall_force_n, p.stall_samples, p.confidence_z),
-            InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples),
-            unmodelled_prior_cost=p.unmodelled_prior_cost)
+            InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples,
+                              velocity_source=p.velocity_source, block_samples=p.block_samples,
+                              velocity_window_samples=p.velocity_window_samples),
+            unmodelled_prior_cost=p.unmodelled_prior_cost, kinematics=kinematics)
         self.stamp_guards = {name: StampGuard(p.restart_jump_s)
-                             for name in ('tactile', 'proximity', 'ee')}
+                             for name in ('tactile', 'proximity', 'ee', 'joint_states')}
         self.dropped: Counter = Counter()
         self.objects_pub = self.create_publisher(ObjectArray, '/paip/objects', LATCHED)
         self.grid_pub = self.create_publisher(OccupancyGrid, '/paip/observed_grid', LATCHED)
         self.create_subscription(TactileArray, '/paip/tactile', self.on_tactile, 10)
         self.create_subscription(ProximityArray, '/paip/proximity', self.on_proximity, 10)
         self.create_subscription(Odometry, '/paip/ee_odom', self.on_odom, 10)
+        if kinematics is not None:
+            self.create_subscription(JointState, '/joint_states', self.on_joint_state, 10)
         self.create_service(Trigger, '/paip/memory_pool/reset', self.on_reset)
         self.create_timer(1.0 / p.publish_rate_hz, self.publish)
         self.get_logger().info(
@@ -166,6 +186,11 @@ class TactileEstimatorNode(Node):
         if ee is not None:
             self.core.on_ee(ee)
 
+    def on_joint_state(self, msg: JointState) -> None:
+        """Joint state for the contact velocities (velocity_source kinematics only)."""
+        if not self.core.on_joint_state(list(msg.name), list(msg.position), list(msg.velocity)):
+            self._warn('joint_states', Counter(unusable_joint_state=1))
+
     def on_tactile(self, msg: TactileArray) -> None:
         """Contacts into the pool's estimators."""
         stamp = self._accept('tactile', msg.header)
@@ -173,7 +198,7 @@ class TactileEstimatorNode(Node):
             return
         elements = [(e.unit_id, e.in_contact,
                      (e.contact_point.x, e.contact_point.y, e.contact_point.z),
-                     (e.normal.x, e.normal.y, e.normal.z), e.normal_force_n)
+                     (e.normal.x, e.normal.y, e.normal.z), e.normal_force_n, e.link_name)
                     for e in msg.elements]
         frame, reasons = check_tactile(stamp, elements, self.workspace)
         self._warn('tactile', reasons)

@@ -111,7 +111,7 @@ def test_reference_kept_across_contact_loss():
     obj = pool.sorted_objects()[0]
     pool.add_contacts(TactileFrame(1.0, []), EeState(1.0, np.zeros(3), np.zeros(3)))
     assert not pool.tracker.in_contact(obj.id)
-    res = push_frames(pool, 0.309, [0.02] * 5)
+    res = push_frames(pool, 0.309, [0.02] * 40)
     pairs = [r[0][1] for r in res if r and r[0][1] is not None]
     assert pairs and pairs[-1].dx_m > 0.009
 
