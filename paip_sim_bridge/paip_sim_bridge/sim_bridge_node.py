@@ -104,8 +104,8 @@ def _every(rate_hz: float, physics_hz: float) -> int:
 class SimBridgeNode(Node):
     """Publishes the arm, the skin and the ground truth; applies checked effort commands."""
 
-    def __init__(self) -> None:
-        super().__init__('sim_bridge')
+    def __init__(self, **node_kwargs) -> None:
+        super().__init__('sim_bridge', **node_kwargs)
         self.p = declare_parameters(self, PARAMS)
         self.bridge = SimBridge(self._config(), self._initial_scenario())
         self._qos()
