@@ -43,3 +43,4 @@
     joint_state_timeout_s: 0.05
     diagnostics_rate_hz: 10.0
     publish_reference: true
+    latency_window_cycles: 2400

@@ -1,17 +1,19 @@
 """Benchmark ``paip bench-control``: control-loop rate and latency with the bridge running.
 
-Starts ``sim_bridge`` (lockstep, an empty cabinet unless --scenario says otherwise) and
-``impedance_controller`` from their installed executables in an isolated ROS domain, sends the
-controller a back-and-forth path so the arm moves the whole time, and measures for --seconds
-of wall time:
+Starts ``sim_bridge`` (lockstep unless --free-running; the empty cabinet unless --scenario) and
+``impedance_controller`` from their installed executables in an isolated ROS domain, sends a
+long rectangular loop as the plan at 50 Hz (as the planner would, so plan switching runs too)
+and measures, after --warmup, for --seconds of wall time:
 
-- control rate in sim time: commands per second of /joint_states stamps, and in wall time;
-- missed cycles: joint states that no command answered (lockstep: each state waits for one),
-  and gaps in the joint-state stamps larger than one physics step;
+- control rate in sim time: the controller's cycle count over the sim time its diagnostics
+  span; missed cycles: gaps of more than one physics step between the joint-state stamps the
+  controller received (lockstep: a step the bridge took without our answer), and the bridge's
+  own lockstep time-outs in the window;
 - latency joint state in -> torque out, two ways: inside the controller (callback entry to
-  publish, from its /diagnostics window) and seen from outside (a probe node's arrival time of
-  state k to that of command k; includes one DDS hop and the probe's own scheduling);
-- tracking error reported by the controller.
+  the command's publish, every cycle of the run) and seen from outside (a probe node's arrival
+  time of state k to that of the controller's reference stamped k, published right after the
+  command: one DDS hop more, plus the probe's own scheduling on this machine);
+- the tracking error the controller reports.
 
 Writes ``bench_control.json`` (all numbers) and ``latency_ms.csv`` (the probe's samples) into
 --out and prints a summary.
@@ -26,6 +28,8 @@ import threading
 import time
 
 import numpy as np
+
+LOCKSTEP_TIMEOUT = 'lockstep: no command answered'
 
 
 def _parse(argv: list[str] | None) -> argparse.Namespace:
@@ -52,34 +56,43 @@ def _percentiles(values: list[float] | np.ndarray) -> dict[str, float]:
 
 
 class _Probe:
-    """Arrival times of joint states and commands (lockstep: command k answers state k)."""
+    """Arrival times of joint states and of the controller's answers, keyed by sim stamp.
+
+    The controller publishes /paip/control/reference right after each command, stamped with
+    the joint state it answers, so state and answer pair up by stamp even when this probe
+    drops messages under load.
+    """
 
     def __init__(self) -> None:
         self.lock = threading.Lock()
         self.measuring = False
-        self.state_wall: list[float] = []
-        self.state_stamp: list[float] = []
-        self.command_wall: list[float] = []
-        self.diagnostics: list = []
+        self.state_wall: dict[int, float] = {}
+        self.answer_wall: dict[int, float] = {}
+        self.diagnostics: list[dict] = []
+
+    @staticmethod
+    def _key(stamp) -> int:
+        return stamp.sec * 1_000_000_000 + stamp.nanosec
 
     def on_state(self, msg) -> None:
         now = time.perf_counter()
         with self.lock:
             if self.measuring:
-                self.state_wall.append(now)
-                self.state_stamp.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+                self.state_wall[self._key(msg.header.stamp)] = now
 
-    def on_command(self, msg) -> None:
+    def on_answer(self, msg) -> None:
         now = time.perf_counter()
         with self.lock:
-            if self.measuring and len(self.command_wall) < len(self.state_wall):
-                self.command_wall.append(now)
+            if self.measuring:
+                self.answer_wall[self._key(msg.header.stamp)] = now
 
     def on_diagnostics(self, msg) -> None:
         for status in msg.status:
             if status.name == 'impedance_controller':
-                self.diagnostics.append({kv.key: kv.value for kv in status.values}
-                                        | {'state': status.message})
+                with self.lock:
+                    self.diagnostics.append({kv.key: kv.value for kv in status.values}
+                                            | {'state': status.message,
+                                               'measuring': self.measuring})
 
 
 def _back_and_forth_path():
@@ -105,7 +118,7 @@ def run(args: argparse.Namespace) -> dict:
     from domain_coordinator import domain_id as reserve_domain_id
     from nav_msgs.msg import Path
     from sensor_msgs.msg import JointState
-    from std_msgs.msg import Float64MultiArray
+    from geometry_msgs.msg import PointStamped
     from tqdm import tqdm
 
     from paip_bringup.testing import RosGraph
@@ -117,64 +130,77 @@ def run(args: argparse.Namespace) -> dict:
     with reserve_domain_id() as domain:
         graph = RosGraph(domain, args.out / 'ros_log')
         try:
-            graph.start_executable('paip_sim_bridge', 'sim_bridge',
+            bridge = graph.start_executable('paip_sim_bridge', 'sim_bridge',
                                    params=bridge_params(scenario, lockstep=not args.free_running))
             graph.start_executable('paip_control', 'impedance_controller',
                                    params={'use_sim_time': True, 'trigger': args.trigger,
-                                           'plan_timeout_s': 0.0})
-            graph.node.create_subscription(JointState, '/joint_states', probe.on_state, 100)
-            graph.node.create_subscription(Float64MultiArray, '/paip/effort_command',
-                                           probe.on_command, 100)
+                                           'latency_window_cycles': 10**6})
+            graph.node.create_subscription(JointState, '/joint_states', probe.on_state, 1000)
+            graph.node.create_subscription(PointStamped, '/paip/control/reference',
+                                           probe.on_answer, 1000)
             graph.node.create_subscription(DiagnosticArray, '/diagnostics',
                                            probe.on_diagnostics, 100)
             plan_pub = graph.publisher(Path, '/paip/plan')
             graph.wait_for_subscribers('/paip/plan', 1, timeout=60.0)
             graph.wait_until(lambda: len(probe.diagnostics) > 0, 60.0, 'controller diagnostics')
-            plan_pub.publish(_back_and_forth_path())
-            time.sleep(args.warmup)   # a benchmark's warm-up, not a test's synchronisation
+            plan = _back_and_forth_path()
+            plan_pub.publish(plan)
+            warmup_end = time.perf_counter() + args.warmup
+            while time.perf_counter() < warmup_end:   # a benchmark's warm-up, not a sync
+                time.sleep(0.02)
+                plan_pub.publish(plan)
+            timeouts_before = bridge.output().count(LOCKSTEP_TIMEOUT)
             with probe.lock:
                 probe.measuring = True
             start = time.perf_counter()
-            with tqdm(total=args.seconds, unit='s', desc='bench-control') as bar:
+            with tqdm(total=int(args.seconds), unit='s', desc='bench-control') as bar:
                 while (elapsed := time.perf_counter() - start) < args.seconds:
                     graph.check_processes()
-                    time.sleep(0.25)
-                    bar.n = round(min(elapsed, args.seconds), 2)
-                    bar.refresh()
+                    time.sleep(0.02)           # the plan again at 50 Hz, as the planner does
+                    plan_pub.publish(plan)
+                    if int(elapsed) > bar.n:
+                        bar.update(int(elapsed) - bar.n)
             with probe.lock:
                 probe.measuring = False
-            time.sleep(0.2)
+            timeouts = bridge.output().count(LOCKSTEP_TIMEOUT) - timeouts_before
+            time.sleep(0.5)
         finally:
             graph.close()
-    return _summarise(probe, args)
+    return _summarise(probe, args, timeouts)
 
 
-def _summarise(probe: _Probe, args: argparse.Namespace) -> dict:
-    n_states = len(probe.state_wall)
-    n_commands = len(probe.command_wall)
-    stamps = np.asarray(probe.state_stamp)
-    sim_span = float(stamps[-1] - stamps[0]) if n_states > 1 else 0.0
-    wall_span = (probe.state_wall[-1] - probe.state_wall[0]) if n_states > 1 else 0.0
-    dt = np.diff(stamps) if n_states > 1 else np.zeros(0)
-    external = (np.asarray(probe.command_wall) - np.asarray(probe.state_wall[:n_commands])) * 1e3
-    last = probe.diagnostics[-1] if probe.diagnostics else {}
-    errors = [float(d['tracking_error_m']) for d in probe.diagnostics if 'tracking_error_m' in d]
+def _window(diagnostics: list[dict]) -> tuple[dict, dict]:
+    """First and last controller diagnostics of the measured window."""
+    inside = [d for d in diagnostics if d['measuring'] and 'stamp_s' in d]
+    if len(inside) < 2:
+        raise RuntimeError('fewer than two controller diagnostics in the measured window')
+    return inside[0], inside[-1]
+
+
+def _summarise(probe: _Probe, args: argparse.Namespace, timeouts: int) -> dict:
+    first, last = _window(probe.diagnostics)
+    sim_span = float(last['stamp_s']) - float(first['stamp_s'])
+    cycles = int(last['cycles']) - int(first['cycles'])
+    gaps = int(last['stamp_gaps']) - int(first['stamp_gaps'])
+    paired = sorted(set(probe.state_wall) & set(probe.answer_wall))
+    external = np.array([probe.answer_wall[k] - probe.state_wall[k] for k in paired]) * 1e3
+    errors = [float(d['tracking_error_m']) for d in probe.diagnostics
+              if d['measuring'] and 'tracking_error_m' in d]
     result = {
         'seconds_wall': args.seconds, 'trigger': args.trigger,
-        'bridge': 'free-running' if args.free_running else 'lockstep',
-        'joint_states': n_states, 'commands': n_commands,
-        'missed_cycles': max(0, n_states - n_commands - 1),
-        'stamp_gaps_over_one_step': int(np.sum(dt > 1.5 / 240.0)),
-        'sim_time_s': sim_span,
-        'control_rate_sim_hz': (n_commands - 1) / sim_span if sim_span > 0 else 0.0,
-        'control_rate_wall_hz': (n_commands - 1) / wall_span if wall_span > 0 else 0.0,
-        'real_time_factor': sim_span / wall_span if wall_span > 0 else 0.0,
+        'bridge': 'paced (real time)' if args.free_running else 'lockstep',
+        'sim_time_s': sim_span, 'control_cycles': cycles,
+        'control_rate_sim_hz': cycles / sim_span if sim_span > 0 else 0.0,
+        'real_time_factor': sim_span / args.seconds,
+        'missed_cycles': gaps,
+        'bridge_lockstep_timeouts': timeouts,
+        'latency_internal_ms': {'median': float(last['latency_ms_p50']),
+                                'p99': float(last['latency_ms_p99']),
+                                'over_cycles': int(last['cycles'])},
         'latency_external_ms': _percentiles(external),
-        'latency_internal_ms': {'median': float(last.get('latency_ms_p50', 'nan')),
-                                'p99': float(last.get('latency_ms_p99', 'nan')),
-                                'window_cycles': 2000},
+        'probe_states_seen': len(probe.state_wall),
         'tracking_error_m': _percentiles(errors),
-        'controller_states': sorted({d['state'] for d in probe.diagnostics}),
+        'controller_states': sorted({d['state'] for d in probe.diagnostics if d['measuring']}),
     }
     np.savetxt(args.out / 'latency_ms.csv', external, fmt='%.4f', header='external_latency_ms')
     with open(args.out / 'bench_control.json', 'w') as stream:
@@ -187,10 +213,10 @@ def main(argv: list[str] | None = None) -> int:
     args = _parse(argv)
     result = run(args)
     ext, internal = result['latency_external_ms'], result['latency_internal_ms']
-    print(f"control rate {result['control_rate_sim_hz']:.2f} Hz sim time "
-          f"({result['control_rate_wall_hz']:.1f} Hz wall, RTF {result['real_time_factor']:.2f}),"
-          f" missed cycles {result['missed_cycles']}, stamp gaps "
-          f"{result['stamp_gaps_over_one_step']}")
+    print(f"control rate {result['control_rate_sim_hz']:.2f} Hz sim time over "
+          f"{result['sim_time_s']:.2f} s sim (RTF {result['real_time_factor']:.2f}), missed "
+          f"cycles {result['missed_cycles']}, bridge lockstep timeouts "
+          f"{result['bridge_lockstep_timeouts']}")
     print(f"latency in controller: median {internal['median']:.3f} ms, p99 {internal['p99']:.3f} "
           f"ms; state->command seen outside: median {ext.get('median', float('nan')):.3f} ms, "
           f"p99 {ext.get('p99', float('nan')):.3f} ms")

@@ -36,7 +36,6 @@ from paip_control.safety import ControlState, SafetyConfig, strongest_contact
 
 HOME = [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041]
 WARN_PERIOD_S = 2.0
-LATENCY_WINDOW = 2000
 
 PARAMS = [
     ParamSpec('urdf', 'kuka_iiwa/model.urdf',
@@ -102,6 +101,8 @@ PARAMS = [
               0.001, 10.0),
     ParamSpec('diagnostics_rate_hz', 10.0, 'Rate of /diagnostics messages (sim time), Hz.',
               0.1, 240.0),
+    ParamSpec('latency_window_cycles', 2400,
+              'Cycles over which /diagnostics reports the latency median and p99.', 10, 10**7),
     ParamSpec('publish_reference', True,
               'Publish the reference of every cycle on /paip/control/reference.'),
 ]
@@ -155,7 +156,8 @@ class ImpedanceControllerNode(Node):
         self._order: list[int] | None = None
         self._last_result: CycleResult | None = None
         self._last_diag_s: float | None = None
-        self._latency_s: deque[float] = deque(maxlen=LATENCY_WINDOW)
+        self._latency_s: deque[float] = deque(maxlen=p.latency_window_cycles)
+        self._stamp_gaps = 0
         self._cycles = 0
         self._rejected = 0
         self._warned: dict[str, float] = {}
@@ -199,6 +201,9 @@ class ImpedanceControllerNode(Node):
             self._warn('stamp', f'joint state stamp {stamp:.4f} s not after '
                        f'{self._last_stamp_s:.4f} s: ignored')
             return
+        if (self._last_stamp_s is not None
+                and stamp - self._last_stamp_s > 1.5 * self.p.physics_dt_s):
+            self._stamp_gaps += 1   # the bridge stepped without a state reaching us
         self._last_stamp_s = stamp
         self._last_state_wall = time.monotonic()
         q, qd, index = checked
@@ -274,6 +279,7 @@ class ImpedanceControllerNode(Node):
         status = DiagnosticStatus(name='impedance_controller', hardware_id='paip_arm')
         lat = np.asarray(self._latency_s) * 1e3 if self._latency_s else np.zeros(1)
         values = {'cycles': str(self._cycles), 'rejected_inputs': str(self._rejected),
+                  'stamp_gaps': str(self._stamp_gaps), 'stamp_s': f'{stamp:.6f}',
                   'latency_ms_p50': f'{np.median(lat):.4f}',
                   'latency_ms_p99': f'{np.percentile(lat, 99):.4f}'}
         if result is None:
