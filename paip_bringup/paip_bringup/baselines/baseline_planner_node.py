@@ -24,7 +24,6 @@ import time
 from collections import deque
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Point, PointStamped, PoseStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from paip_msgs.action import Reach
@@ -288,7 +287,7 @@ class BaselinePlannerNode(Node):
         self.wake.set()
         start = self.get_clock().now()
         result = Reach.Result()
-        while rclpy.ok() and not self.stop.is_set():
+        while self.context.ok() and not self.stop.is_set():
             with self.lock:
                 ee, intent, current = self.ee_xy, self.last_intent, self.task_target
             distance = float(np.linalg.norm(ee - target)) if ee is not None else float('inf')
@@ -317,8 +316,12 @@ class BaselinePlannerNode(Node):
             handle.publish_feedback(Reach.Feedback(
                 distance_m=distance, mode=intent[0] if intent is not None else MOTION))
             self.stop.wait(0.05)
-        handle.abort()
         result.reason = 'planner shutting down'
+        if self.context.ok():
+            try:
+                handle.abort()
+            except Exception:  # noqa: BLE001 - the context went away under us at shutdown
+                pass
         return result
 
     # --- planning (worker thread) --------------------------------------------------------
@@ -339,6 +342,8 @@ class BaselinePlannerNode(Node):
                     version = version_now
                 self._replan(ee, task, objects)
             except Exception as error:  # noqa: BLE001 - keep planning; say why once in a while
+                if self.stop.is_set() or not self.context.ok():
+                    break             # shutting down: publishers are gone
                 self.get_logger().error(f'replan failed: {error!r}', throttle_duration_sec=1.0)
 
     def _replan(self, ee: np.ndarray, task: np.ndarray,
