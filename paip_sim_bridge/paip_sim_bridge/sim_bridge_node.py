@@ -268,7 +268,7 @@ class SimBridgeNode(Node):
             else:
                 new = scenario.generate(self._generator(
                     int(request.seed), int(request.object_count or p.object_count),
-                    float(request.fixed_probability), int(request.target_count or 1),
+                    float(request.fixed_probability), int(request.target_count or p.target_count),
                     list(request.shapes) or list(scenario.SHAPES), float(request.fill_ratio)))
         except scenario.ScenarioError as error:
             response.success = False
