@@ -197,3 +197,15 @@ def test_bench_baselines_command_writes_its_files(tmp_path):
     assert len(lines) == 4
     summary = (tmp_path / 'bench_baselines.json').read_text()
     assert '"model"' in summary and '"simulation"' in summary
+
+
+def test_reanchored_last_path_drops_the_via_points_already_passed():
+    from paip_bringup.baselines.simulation_planner import reanchor
+    control = np.array([[0.0, 0.0], [0.1, 0.2], [0.3, 0.3], [0.4, 0.5]])
+    again = reanchor(control, np.array([0.2, 0.3]), np.array([0.4, 0.5]))
+    assert np.allclose(again, [[0.2, 0.3], [0.3, 0.3], [0.4, 0.5]])
+
+
+def test_apf_starts_from_the_nearest_cell_when_the_arm_is_just_outside_the_map():
+    result = planner_on(np.zeros((50, 50), np.int8)).plan((25.0, -2.0), (25.5, 40.5))
+    assert result.success and np.allclose(result.path[0], (25.0, -2.0))

@@ -209,9 +209,10 @@ class ApfPlanner:
         if self.grid is None:
             return ApfResult(False, reason='no cost map loaded')
         h, w = self.grid.shape
-        for name, p in (('start', start), ('goal', goal)):
-            if not (np.all(np.isfinite(p)) and 0.0 <= p[0] < w and 0.0 <= p[1] < h):
-                return ApfResult(False, reason=f'{name} outside the map')
+        if not np.all(np.isfinite(start)):
+            return ApfResult(False, reason='start outside the map (not finite)')
+        if not (np.all(np.isfinite(goal)) and 0.0 <= goal[0] < w and 0.0 <= goal[1] < h):
+            return ApfResult(False, reason='goal outside the map')
         gc, gr = int(goal[0]), int(goal[1])
         if self.obstacles[gr, gc]:
             value = int(self.grid[gr, gc])
@@ -220,8 +221,10 @@ class ApfPlanner:
         cfg = self.cfg
         u, dist = potential_field(self.obstacles, goal, cfg, self._repulsive)
         max_steps = cfg.max_steps or 4 * (h + w)
-        cells, failure = descend(u, self.obstacles, (int(start[0]), int(start[1])), goal,
-                                 cfg.goal_tolerance, max_steps)
+        # An end effector just outside the map (the open front) descends from its nearest cell.
+        start_cell = (int(np.clip(start[0], 0, w - 1)), int(np.clip(start[1], 0, h - 1)))
+        cells, failure = descend(u, self.obstacles, start_cell, goal, cfg.goal_tolerance,
+                                 max_steps)
         centres = np.array(cells, dtype=float) + 0.5
         path = np.vstack([start, centres[1:]]) if len(centres) > 1 else start[None, :]
         if failure:

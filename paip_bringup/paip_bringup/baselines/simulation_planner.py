@@ -99,9 +99,10 @@ class SimulationPlanner:
         cfg = self.cfg
         lo = np.asarray(cfg.rollout.workspace_min_xy, dtype=float)
         hi = np.asarray(cfg.rollout.workspace_max_xy, dtype=float)
-        for name, p in (('start', start), ('goal', goal)):
-            if not (np.all(np.isfinite(p)) and np.all(p >= lo) and np.all(p <= hi)):
-                return SimPlanResult(False, reason=f'{name} outside the workspace')
+        if not np.all(np.isfinite(start)):
+            return SimPlanResult(False, reason='start not finite')
+        if not (np.all(np.isfinite(goal)) and np.all(goal >= lo) and np.all(goal <= hi)):
+            return SimPlanResult(False, reason='goal outside the workspace')
         occupant = goal_occupant(goal, objects)
         if cfg.fail_if_goal_occupied and occupant is not None:
             return SimPlanResult(False, reason=f'goal inside perceived object {occupant}: '
@@ -136,7 +137,16 @@ class SimulationPlanner:
         out = bspline.random_candidates(self.rng, start, goal, cfg.candidate_count,
                                         cfg.via_count, cfg.lateral_spread_m, lo, hi)
         if cfg.reuse_last_path and self._last_control is not None:
-            previous = self._last_control.copy()
-            previous[0] = start
-            out.insert(0, previous)
+            out.insert(0, reanchor(self._last_control, start, goal))
         return out
+
+
+def reanchor(control: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The last chosen control polygon, re-anchored at the new start.
+
+    Via points already passed (no nearer the goal than the start is) are dropped, so the arm
+    never turns back for them.
+    """
+    ahead = np.linalg.norm(start - goal)
+    vias = [v for v in control[1:-1] if np.linalg.norm(v - goal) < ahead]
+    return np.vstack([start, *vias, goal])
