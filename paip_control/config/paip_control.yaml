@@ -11,7 +11,7 @@
     ee_link_index: 6
     ee_offset_m: [0.0, 0.0, 0.0]
     ee_height_m: 0.10
-    home_joint_positions: [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041]
+    home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
     # Impedance law (world axes). 300 N/m in the plane: see architecture.md for why not 100.
     stiffness_n_m: [300.0, 300.0, 600.0]
     damping_ns_m: [40.0, 40.0, 60.0]

@@ -34,7 +34,7 @@ from paip_control.impedance import ImpedanceGains
 from paip_control.kinematics import ArmModel
 from paip_control.safety import ControlState, SafetyConfig, strongest_contact
 
-HOME = [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041]
+HOME = [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
 WARN_PERIOD_S = 2.0
 
 PARAMS = [

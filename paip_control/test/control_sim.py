@@ -12,7 +12,7 @@ import pybullet as p
 from paip_control.kinematics import resolve_urdf
 
 BASE_XYZ = (0.575, -0.03, 0.25)
-HOME = np.array([1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041])
+HOME = np.array([1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0])
 JOINT_DAMPING = 0.05
 DT_S = 1.0 / 240.0
 
