@@ -341,6 +341,116 @@ def _free_of(poly: np.ndarray, placed: list[np.ndarray], lo: np.ndarray, hi: np.
     return not any(convex_overlap(poly, other, OBJECT_GAP_M) for other in placed)
 
 
+def _draw_object(rng: np.random.Generator, cfg: GeneratorConfig, index: int, shape: str,
+                 dims: list[float], vertices: list[list[float]]) -> ObjectSpec:
+    """Fixedness, theta, mass and soft contact of one object (placed later)."""
+    fixed = bool(rng.random() < cfg.fixed_probability)
+    theta, mass = draw_theta(rng)
+    if fixed:
+        theta = list(THETA_MAX)
+    stiffness = _r(math.exp(rng.uniform(math.log(1.5e4), math.log(6e4))))
+    return ObjectSpec(id=index, shape=shape, xy=[0.0, 0.0], yaw=0.0, dims=dims,
+                      mass_kg=mass, theta=theta, fixed=fixed, vertices=vertices,
+                      contact_stiffness=stiffness, contact_damping=_r(0.01 * stiffness))
+
+
+def _usable_cells(cfg: GeneratorConfig) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The grid over the workspace (up to 8 x 8) that lets the objects cover the most area.
+
+    A cell holds one object; unused cells are lost cover and a round object only fills pi/4 of
+    the square on its cell's short side, so the grid is chosen by the cover the allowed shapes
+    can reach in it. Returns the cell size and the lower corners of the usable cells.
+    """
+    lo = np.asarray(cfg.workspace_min_xy) + WALL_CLEARANCE_M
+    hi = np.asarray(cfg.workspace_max_xy) - WALL_CLEARANCE_M
+    keepout = np.asarray(HOME_KEEPOUT)
+    best = None
+    for cols in range(1, 9):
+        for rows in range(1, 9):
+            size = (hi - lo) / [cols, rows]
+            cells = []
+            for row in range(rows):
+                for col in range(cols):
+                    corner = lo + size * [col, row]
+                    box = np.array([corner, corner + [size[0], 0], corner + size,
+                                    corner + [0, size[1]]])
+                    if not convex_overlap(box, keepout):
+                        cells.append(corner)
+            if len(cells) < cfg.object_count:
+                continue
+            room = size - 2.0 * OBJECT_GAP_M
+            caps = {'box': float(np.prod(room)), 'cylinder': math.pi / 4 * room.min() ** 2,
+                    'bottle': math.pi / 4 * room.min() ** 2,
+                    'irregular': 0.5 * room.min() ** 2}
+            wanted = cfg.fill_ratio * float(np.prod(hi - lo)) / cfg.object_count
+            cover = float(np.mean([min(wanted, caps[s]) for s in cfg.shapes]))
+            score = (-round(cover, 6), len(cells))
+            if best is None or score < best[0]:
+                best = (score, size, cells)
+    if best is None:
+        raise ScenarioError(f'no grid holds {cfg.object_count} objects off the home shadow')
+    return best[1], best[2]
+
+
+def _fit_in_cell(rng: np.random.Generator, shape: str, area: float, room: np.ndarray
+                 ) -> tuple[list[float], list[list[float]], float]:
+    """Dimensions (and yaw) of an object of the given footprint area that fits the room."""
+    height = rng.uniform(MIN_HEIGHT_M, MAX_HEIGHT_M)
+    if shape == 'box':
+        side = room * math.sqrt(min(1.0, area / float(np.prod(room))))
+        side = np.minimum(side * rng.uniform(0.85, 1.15, size=2), room)
+        return [_r(side[0]), _r(side[1]), _r(height)], [], 0.0
+    if shape in ('cylinder', 'bottle'):
+        radius = min(math.sqrt(area / math.pi), float(room.min()) / 2.0)
+        return [_r(radius), _r(height)], [], 0.0
+    dims, vertices = _draw_shape_dims(rng, shape, 1.0)
+    poly = np.asarray(vertices)
+    yaw = rng.uniform(-math.pi, math.pi)
+    c, s_ = math.cos(yaw), math.sin(yaw)
+    turned = poly @ np.array([[c, -s_], [s_, c]]).T
+    extent = turned.max(0) - turned.min(0)
+    scale = min(math.sqrt(area / polygon_area(poly)), *(room / extent))
+    return dims, [[_r(x * scale), _r(y * scale)] for x, y in poly], yaw
+
+
+def _place_in_cells(rng: np.random.Generator, cfg: GeneratorConfig) -> list[ObjectSpec]:
+    """Dense placement for a requested fill ratio: one object per cell of a jittered grid.
+
+    Random sequential placement jams near 50 % cover; sizing each object to its share of the
+    area inside its own cell reaches the paper's dense cabinets (the cap is the shape's fit in
+    a square cell: pi/4 for round objects).
+    """
+    size, cells = _usable_cells(cfg)
+    lo, hi = np.asarray(cfg.workspace_min_xy), np.asarray(cfg.workspace_max_xy)
+    keepout = np.asarray(HOME_KEEPOUT)
+    workspace_area = float(np.prod(hi - lo))
+    area = cfg.fill_ratio * workspace_area / cfg.object_count
+    order = rng.permutation(len(cells))[:cfg.object_count]
+    objects: list[ObjectSpec] = []
+    placed: list[np.ndarray] = []
+    for index, cell in enumerate(order):
+        room = size - 2.0 * OBJECT_GAP_M
+        shape = cfg.shapes[int(rng.integers(0, len(cfg.shapes)))]
+        for _ in range(8):
+            dims, vertices, yaw = _fit_in_cell(rng, shape, area, room)
+            obj = _draw_object(rng, cfg, index, shape, dims, vertices)
+            obj.yaw = _r(yaw)
+            local = obj.footprint(np.zeros(2), obj.yaw)
+            slack = np.maximum(room - (local.max(0) - local.min(0)), 0.0)
+            corner = np.asarray(cells[cell]) + OBJECT_GAP_M
+            xy = corner - local.min(0) + rng.uniform(0.0, 1.0, size=2) * slack
+            obj.xy = [_r(v) for v in xy]
+            poly = obj.footprint()
+            if _free_of(poly, placed, lo, hi, keepout):
+                break
+            area *= 0.9
+        else:
+            raise ScenarioError('could not place the objects; lower object_count or fill_ratio')
+        objects.append(obj)
+        placed.append(poly)
+    return objects
+
+
 def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
                    attempts: int = 300) -> list[ObjectSpec] | None:
     """Rejection-sample non-overlapping objects; None when one cannot be placed."""
@@ -351,14 +461,7 @@ def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
     for index in range(cfg.object_count):
         shape = cfg.shapes[int(rng.integers(0, len(cfg.shapes)))]
         dims, vertices = _draw_shape_dims(rng, shape, scale)
-        fixed = bool(rng.random() < cfg.fixed_probability)
-        theta, mass = draw_theta(rng)
-        if fixed:
-            theta = list(THETA_MAX)
-        stiffness = _r(math.exp(rng.uniform(math.log(1.5e4), math.log(6e4))))
-        obj = ObjectSpec(id=index, shape=shape, xy=[0.0, 0.0], yaw=0.0, dims=dims,
-                         mass_kg=mass, theta=theta, fixed=fixed, vertices=vertices,
-                         contact_stiffness=stiffness, contact_damping=_r(0.01 * stiffness))
+        obj = _draw_object(rng, cfg, index, shape, dims, vertices)
         for _ in range(attempts):
             obj.xy = [_r(v) for v in rng.uniform(lo, hi)]
             obj.yaw = _r(rng.uniform(-math.pi, math.pi))
@@ -370,18 +473,6 @@ def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
         objects.append(obj)
         placed.append(obj.footprint())
     return objects
-
-
-def _fill_scale(rng: np.random.Generator, cfg: GeneratorConfig) -> float:
-    """Footprint scale that makes the mean object area fill ``fill_ratio`` of the workspace."""
-    if cfg.fill_ratio <= 0.0:
-        return 1.0
-    size = np.asarray(cfg.workspace_max_xy) - np.asarray(cfg.workspace_min_xy)
-    mean_area = {'box': 0.075 ** 2, 'cylinder': math.pi * 0.04 ** 2,
-                 'bottle': math.pi * 0.04 ** 2, 'irregular': 0.0035}
-    typical = float(np.mean([mean_area[s] for s in cfg.shapes]))
-    wanted = cfg.fill_ratio * size[0] * size[1] / cfg.object_count
-    return float(np.clip(math.sqrt(wanted / typical), 0.5, 3.0))
 
 
 def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
@@ -423,13 +514,15 @@ def generate(cfg: GeneratorConfig) -> Scenario:
         raise ScenarioError(f'unknown shapes {bad}; allowed: {SHAPES}')
     cfg = GeneratorConfig(**{**asdict(cfg), 'shapes': shapes})
     rng = np.random.default_rng(cfg.seed)
-    scale = _fill_scale(rng, cfg)
-    objects = None
-    while objects is None:
-        objects = _place_objects(rng, cfg, scale)
-        scale *= 0.95
-        if scale < 0.3:
-            raise ScenarioError('could not place the objects; lower object_count or fill_ratio')
+    if cfg.fill_ratio > 0.0:
+        objects = _place_in_cells(rng, cfg)
+    else:
+        objects, scale = None, 1.0
+        while objects is None:
+            objects = _place_objects(rng, cfg, scale)
+            scale *= 0.95
+            if scale < 0.3:
+                raise ScenarioError('could not place the objects; lower object_count')
     targets = _draw_targets(rng, cfg, objects)
     return Scenario(seed=int(cfg.seed), name=f'generated-{cfg.seed}',
                     workspace_min_xy=[_r(v) for v in cfg.workspace_min_xy],

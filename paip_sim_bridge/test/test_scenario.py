@@ -73,9 +73,11 @@ def test_generator_refuses_out_of_range_requests():
 
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 15),
-       fixed=st.sampled_from([0.0, 0.3, 1.0]), targets=st.integers(1, 3))
-def test_generated_scenarios_are_buildable(seed, count, fixed, targets):
-    s = make(seed, object_count=count, fixed_probability=fixed, target_count=targets)
+       fixed=st.sampled_from([0.0, 0.3, 1.0]), targets=st.integers(1, 3),
+       fill=st.sampled_from([0.0, 0.4, 0.95]))
+def test_generated_scenarios_are_buildable(seed, count, fixed, targets, fill):
+    s = make(seed, object_count=count, fixed_probability=fixed, target_count=targets,
+             fill_ratio=fill)
     lo, hi = np.asarray(s.workspace_min_xy), np.asarray(s.workspace_max_xy)
     keepout = np.asarray(sc.HOME_KEEPOUT)
     polys = [o.footprint() for o in s.objects]
@@ -106,7 +108,10 @@ def test_theta_spans_operable_and_inoperable():
     assert all(o.operational_cost() == 1.0 for o in objects if o.fixed)
 
 
-def test_fill_ratio_makes_objects_bigger():
-    small = make(3, object_count=8).achieved_fill_ratio()
-    big = make(3, object_count=8, fill_ratio=0.4).achieved_fill_ratio()
-    assert big > small and big > 0.25
+def test_fill_ratio_reaches_dense_cabinets():
+    default = make(3, object_count=8).achieved_fill_ratio()
+    mixed = [make(seed, object_count=12, fill_ratio=0.38).achieved_fill_ratio()
+             for seed in range(5)]
+    boxes = make(3, object_count=12, fill_ratio=0.95, shapes=('box',)).achieved_fill_ratio()
+    assert default < min(mixed)
+    assert np.median(mixed) > 0.3 and boxes > 0.55
