@@ -35,7 +35,7 @@ class GraphNode:
 
 
 PAIP_PLANNER = GraphNode('paip_planner', 'interactive_planner',
-                         'paip_planner.planner_node:InteractivePlannerNode')
+                         'paip_planner.interactive_planner_node:InteractivePlannerNode')
 BASELINE_PLANNER = GraphNode('paip_bringup', 'baseline_planner',
                              'paip_bringup.baselines.baseline_planner_node:BaselinePlannerNode')
 LOOP = (
@@ -67,11 +67,47 @@ def default_params_file() -> pathlib.Path:
     return share / 'config' / 'paip_bringup.yaml'
 
 
-def write_overrides(path: pathlib.Path, overrides: dict[str, dict]) -> pathlib.Path:
-    """A params file with per-node overrides ({node: {param: value}}; '/**' for all)."""
-    path.write_text(yaml.safe_dump(
-        {node: {'ros__parameters': params} for node, params in overrides.items()}))
+def package_defaults(node: GraphNode) -> dict:
+    """The node's own package parameter file (its '/**' section), or nothing."""
+    if node.package == 'paip_bringup':
+        return {}
+    path = pathlib.Path(get_package_share_directory(node.package)) / 'config' / \
+        f'{node.package}.yaml'
+    if not path.exists():
+        return {}
+    return (yaml.safe_load(path.read_text()) or {}).get('/**', {}).get('ros__parameters', {})
+
+
+def effective_params(nodes: Sequence[GraphNode], graph_file: pathlib.Path,
+                     overrides: dict[str, dict]) -> dict:
+    """One parameter file for the whole run, by node name.
+
+    Layers, later winning: each package's own config (its defaults, given to that package's
+    node only, since several packages use the same parameter names for different things), the
+    graph file (a '/**' section for every node, then per-node sections), the run's overrides.
+    """
+    graph = yaml.safe_load(graph_file.read_text()) or {}
+    common = graph.get('/**', {}).get('ros__parameters', {})
+    params = {}
+    for node in nodes:
+        merged = {**package_defaults(node), **common,
+                  **graph.get(node.name, {}).get('ros__parameters', {}),
+                  **overrides.get(node.name, {})}
+        params[node.name] = {'ros__parameters': merged}
+    return params
+
+
+def write_params(path: pathlib.Path, params: dict) -> pathlib.Path:
+    """Write a parameter file (kept beside the results: the run can be repeated from it)."""
+    path.write_text(yaml.dump(params, Dumper=_NoAliasDumper, sort_keys=False))
     return path
+
+
+class _NoAliasDumper(yaml.SafeDumper):
+    """rcl's parameter-file parser refuses YAML aliases; write shared values out each time."""
+
+    def ignore_aliases(self, data) -> bool:
+        return True
 
 
 def ros_args(params_files: Sequence[pathlib.Path]) -> list[str]:

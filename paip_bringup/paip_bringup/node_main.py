@@ -10,6 +10,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -21,7 +22,11 @@ EXIT_BAD_PARAMETER = 2
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None,
              executor_factory: Callable[[], Executor] = SingleThreadedExecutor) -> int:
     """Initialise rclpy, build and spin the node until shutdown, clean up; return the exit code."""
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    try:
+        rclpy.init(args=list(args) if args is not None else sys.argv)
+    except RCLError as error:  # e.g. an unreadable --params-file: say so, no stack trace
+        rclpy.logging.get_logger('paip').fatal(f'cannot start: {error}'.splitlines()[0])
+        return EXIT_BAD_PARAMETER
     node = None
     try:
         node = make_node()

@@ -1,8 +1,9 @@
 """``paip graph``: run one episode of the closed loop, as separate processes or composed.
 
-Every node reads the one graph parameter file (paip_bringup/config/paip_bringup.yaml); the
-command-line options only add overrides on top of it (scenario, planner, budget, output), which
-are written into a second parameter file beside the results so that the run can be repeated.
+The graph parameter file (paip_bringup/config/paip_bringup.yaml) says how the loop is set up;
+the command-line options add the run's own choices (scenario, planner, budget, output). Both,
+over each package's defaults, become one parameter file written beside the results
+(``params.yaml``), which every node reads, so that the run can be repeated exactly.
 """
 from __future__ import annotations
 
@@ -16,10 +17,11 @@ from collections.abc import Sequence
 from paip_bringup.graph import (
     PLANNERS,
     default_params_file,
+    effective_params,
     graph_nodes,
     run_composed,
     run_separate,
-    write_overrides,
+    write_params,
 )
 
 SCENARIO_FLAGS = (('seed', int), ('object_count', int), ('fixed_probability', float),
@@ -62,10 +64,10 @@ def run_episode(args: argparse.Namespace, out: pathlib.Path, record: bool,
                 env: dict[str, str] | None = None) -> dict:
     """Run one episode into ``out``; return its summary (episode.json)."""
     out.mkdir(parents=True, exist_ok=True)
-    overrides = write_overrides(out / 'overrides.yaml',
-                                episode_overrides(args, out, record, scenario))
-    params_files: Sequence[pathlib.Path] = (args.params_file or default_params_file(), overrides)
     nodes = graph_nodes(args.planner)
+    params = effective_params(nodes, args.params_file or default_params_file(),
+                              episode_overrides(args, out, record, scenario))
+    params_files: Sequence[pathlib.Path] = (write_params(out / 'params.yaml', params),)
     if composed:
         run_composed(nodes, params_files)
     else:
