@@ -14,6 +14,7 @@ from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_msgs.msg import EpisodeStatus, ObjectArray, ProximityArray, TactileArray
 from paip_msgs.srv import LoadScenario
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -31,19 +32,21 @@ WARN_THROTTLE_S = 2.0
 TIMER_PERIOD_S = 0.001
 MAX_BURST_WALL_S = 0.02
 MAX_LAG_S = 0.1
+MODES = ('paced', 'lockstep')
 
 PARAMS = [
     ParamSpec('gui', False, 'Show the PyBullet GUI (needs a display); false runs DIRECT.',
               read_only=True),
     ParamSpec('mode', 'paced', 'paced: step at real_time_factor; lockstep: after each published '
               'state wait for the effort command that answers it.',
-              choices=('paced', 'lockstep')),
+              choices=MODES),
     ParamSpec('real_time_factor', 1.0, 'Paced mode: sim seconds per wall second; 0 = as fast '
               'as possible.', min=0.0, max=100.0),
     ParamSpec('lockstep_timeout_s', 0.5, 'Lockstep: wall time to wait for a command before '
               'stepping once with the safe hold.', min=0.001, max=60.0),
     ParamSpec('command_timeout_s', 0.05, 'Sim time without a valid effort command after which '
-              'the bridge holds the arm (joint PD + gravity to where it is).', min=0.0, max=10.0),
+              'the bridge holds the arm (joint PD + gravity to where it is).', min=0.0, max=10.0,
+              read_only=True),
     ParamSpec('physics_hz', 240.0, 'Physics rate.', min=60.0, max=2000.0, read_only=True),
     ParamSpec('solver_iterations', 50, 'PyBullet constraint-solver iterations per step.',
               min=1, max=500, read_only=True),
@@ -55,7 +58,8 @@ PARAMS = [
     ParamSpec('joint_damping', 0.05, 'Joint damping of the simulated arm, N m s/rad.',
               min=0.0, max=0.25, read_only=True),
     ParamSpec('ee_height_m', 0.10, 'Control-point height above the shelf while working; '
-              'generated targets lie at this height.', min=0.02, max=0.4),
+              'generated targets lie at this height.', min=0.02, max=0.4,
+              read_only=True),
     ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace (map) corner, world, m.',
               read_only=True),
     ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace (map) far corner, world, m.',
@@ -63,15 +67,22 @@ PARAMS = [
     ParamSpec('cabinet_height_m', 0.75, 'Interior height of the cabinet (top panel), m.',
               min=0.3, max=2.0, read_only=True),
     ParamSpec('scenario_file', '', 'YAML or JSON scenario to load at start; empty: generate '
-              'one from the parameters below.'),
-    ParamSpec('seed', 0, 'Scenario generator seed.', min=0, max=2**32 - 1),
-    ParamSpec('object_count', 6, 'Objects in a generated scenario.', min=1, max=15),
+              'one from the parameters below.',
+              read_only=True),
+    ParamSpec('seed', 0, 'Scenario generator seed.', min=0, max=2**32 - 1,
+              read_only=True),
+    ParamSpec('object_count', 6, 'Objects in a generated scenario.', min=1, max=15,
+              read_only=True),
     ParamSpec('fixed_probability', 0.1, 'Probability that a generated object is fixed.',
-              min=0.0, max=1.0),
-    ParamSpec('target_count', 1, 'Targets in a generated scenario.', min=1, max=3),
+              min=0.0, max=1.0,
+              read_only=True),
+    ParamSpec('target_count', 1, 'Targets in a generated scenario.', min=1, max=3,
+              read_only=True),
     ParamSpec('fill_ratio', 0.0, 'Fraction of the workspace the objects should cover; 0: the '
-              "generator's default sizes.", min=0.0, max=1.0),
-    ParamSpec('shapes', list(scenario.SHAPES), 'Allowed object contours.'),
+              "generator's default sizes.", min=0.0, max=1.0,
+              read_only=True),
+    ParamSpec('shapes', list(scenario.SHAPES), 'Allowed object contours.',
+              read_only=True),
     ParamSpec('proximity_rays', 128, 'Proximity rays of the whole skin.', min=8, max=1024,
               read_only=True),
     ParamSpec('proximity_range_m', 0.05, 'Proximity sensing range, m.', min=0.005, max=0.5,
@@ -79,12 +90,15 @@ PARAMS = [
     ParamSpec('proximity_min_range_m', 0.002, 'Readings below this are not trusted, m.',
               min=0.0, max=0.05, read_only=True),
     ParamSpec('proximity_rate_hz', 60.0, 'Proximity cast rate (sim time).', min=1.0,
-              max=240.0),
-    ParamSpec('tactile_rate_hz', 120.0, 'Contact reading rate (sim time).', min=1.0, max=240.0),
+              max=240.0,
+              read_only=True),
+    ParamSpec('tactile_rate_hz', 120.0, 'Contact reading rate (sim time).', min=1.0, max=240.0,
+              read_only=True),
     ParamSpec('tactile_noise_n', 0.0, 'Standard deviation of the contact-force noise, N.',
               min=0.0, max=10.0, read_only=True),
     ParamSpec('ground_truth_rate_hz', 10.0, 'Ground-truth and episode publication rate.',
-              min=0.1, max=240.0),
+              min=0.1, max=240.0,
+              read_only=True),
     ParamSpec('damage_force_limit_n', 80.0, 'Contact force on the arm counted as damage, N.',
               min=1.0, max=10000.0, read_only=True),
     ParamSpec('success_tolerance_m', 0.005, 'Target reached within this planar distance, m.',
@@ -123,6 +137,8 @@ class SimBridgeNode(Node):
         self._pace_origin()
         self.publish_state(full=True)
         self.timer = self.create_timer(TIMER_PERIOD_S, self._on_timer)
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._on_parameters)
         self.get_logger().info(
             f'sim_bridge up: {len(self.bridge.scenario.objects)} objects, '
             f'{self.bridge.skin.layout.unit_count} skin units, '
@@ -245,6 +261,21 @@ class SimBridgeNode(Node):
             self._step_and_publish()
 
     # ------------------------------------------------------------------ callbacks
+
+    def _check_parameters(self, parameters: list) -> SetParametersResult:
+        """Refuse a run-time `mode` that is not one of the choices."""
+        for parameter in parameters:
+            if parameter.name == 'mode' and parameter.value not in MODES:
+                return SetParametersResult(successful=False,
+                                           reason=f'mode must be one of {MODES}')
+        return SetParametersResult(successful=True)
+
+    def _on_parameters(self, parameters: list) -> None:
+        """Apply the run-time tunable parameters (mode and pacing); the rest are read-only."""
+        for parameter in parameters:
+            setattr(self.p, parameter.name, parameter.value)
+        self._pace_origin()
+        self._published_wall = time.monotonic()
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         checked = self.bridge.set_command(np.asarray(msg.data, dtype=float))
