@@ -130,3 +130,41 @@ def test_fixed_box_is_never_pressed_beyond_the_force_limit(ros_graph):
     assert states & {'HOLD', 'BACKOFF'}
     odom = topics['odom'].latest.pose.pose.position
     assert odom.x < 0.70                            # it did not get through the box
+
+
+def test_replanning_at_50_hz_is_seamless_and_a_stale_plan_holds(ros_graph):
+    """The planner's rhythm: the same plan again every 20 ms, each from where the arm is."""
+    ros_graph.start_executable('paip_sim_bridge', 'sim_bridge',
+                               params=bridge_params(SCENARIOS / 'empty_cabinet.yaml'))
+    ros_graph.start_executable('paip_control', 'impedance_controller', params_file=CONFIG,
+                               params={'plan_timeout_s': 0.5})
+    refs = ros_graph.subscribe(PointStamped, '/paip/control/reference', 1000)
+    diag = ros_graph.subscribe(DiagnosticArray, '/diagnostics', 100)
+    odom = ros_graph.subscribe(Odometry, '/paip/ee_odom', 10)
+    ros_graph.wait_for_subscribers('/paip/plan', timeout=60.0)
+    refs.wait_for(1, timeout=60.0)
+    odom.wait_for(1, timeout=30.0)
+    pub = ros_graph.publisher(Path, '/paip/plan')
+    start = stamp_s(refs.latest)
+    replans = 0
+    while stamp_s(refs.latest) - start < 3.0:       # 3 s of sim time, replanning meanwhile
+        x = odom.latest.pose.pose.position
+        pub.publish(path_msg([(x.x, x.y), *L_PATH[1:]]))   # each plan starts at the arm
+        replans += 1
+        seen = len(refs.messages)
+        ros_graph.wait_until(lambda: len(refs.messages) > seen + 4, 30.0,  # noqa: B023
+                             'the loop to run on')
+    assert replans > 20
+    stale = diag.wait_for(1, timeout=30.0, predicate=lambda m: controller_status(m)['reason']
+                          == 'plan stale')[0]
+    stale_s = stamp_s(stale)
+    ros_graph.wait_until(lambda: stamp_s(refs.latest) > stale_s + 0.5, 30.0, '0.5 s more')
+    stamps = np.array([stamp_s(m) for m in refs.messages])
+    points = np.array([[m.point.x, m.point.y] for m in refs.messages])
+    consecutive = np.isclose(np.diff(stamps), 1 / 240, atol=1e-6)
+    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)[consecutive]
+    assert steps.max() <= 0.05 / 240 + 1e-6          # never faster than the speed: no jump
+    assert np.linalg.norm(points[-1] - L_PATH[0]) > 0.05           # went some way along
+    assert np.linalg.norm(points[-1] - L_PATH[-1]) > 0.02          # held before the end
+    final = points[stamps > stale_s + 0.25]            # slowed to rest in v / a = 0.2 s
+    assert len(final) > 10 and np.ptp(final, axis=0).max() < 1e-9   # at rest: held
