@@ -1,5 +1,6 @@
 """The installed `sim_bridge` executable on a real ROS graph: topics, services, commands."""
 import math
+import threading
 
 import numpy as np
 import pybullet as pb
@@ -108,10 +109,17 @@ class PushController(Node):
         self.start = self.arm.ee_state().position.copy()
         self.goal_y = goal_y
         self.t0 = None
+        self.lock = threading.Lock()
+        self.closed = False
         self.pub = self.create_publisher(Float64MultiArray, '/paip/effort_command', 10)
         self.create_subscription(JointState, '/joint_states', self.on_state, 10)
 
     def on_state(self, msg):
+        with self.lock:
+            if not self.closed:
+                self.answer(msg)
+
+    def answer(self, msg):
         t = stamp_s(msg)
         self.t0 = t if self.t0 is None else self.t0
         self.arm.set_state(np.asarray(msg.position), np.asarray(msg.velocity))
@@ -120,7 +128,9 @@ class PushController(Node):
         self.pub.publish(Float64MultiArray(data=self.arm.impedance_torques(goal).tolist()))
 
     def close(self):
-        pb.disconnect(self.client)
+        with self.lock:
+            self.closed = True
+            pb.disconnect(self.client)
 
 
 def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
