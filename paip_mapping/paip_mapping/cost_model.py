@@ -98,9 +98,10 @@ def object_cell_cost(obj: PoolObject, settings: CostModelSettings) -> int:
 
 
 def footprint_mask(obj: PoolObject, geometry: GridGeometry) -> np.ndarray:
-    """Cells whose centres lie inside the footprint, plus the cells under its vertices.
+    """Cells whose centres lie inside the footprint.
 
-    The vertex cells make a small or degenerate footprint still mark where the object was.
+    A footprint too small or degenerate to hold a cell centre marks the cells under its
+    vertices instead, so the object is still where it was touched.
     """
     mask = np.zeros((geometry.height, geometry.width), dtype=bool)
     cells = geometry.to_cells(obj.footprint_xy)
@@ -114,6 +115,8 @@ def footprint_mask(obj: PoolObject, geometry: GridGeometry) -> np.ndarray:
         if r1 > r0 and c1 > c0:
             rows, cols = np.mgrid[r0:r1, c0:c1]
             mask[r0:r1, c0:c1] = polygon_mask(cells, rows + 0.5, cols + 0.5)
+    if mask.any():
+        return mask
     idx = np.floor(cells).astype(int)
     inside = ((idx[:, 0] >= 0) & (idx[:, 0] < geometry.height)
               & (idx[:, 1] >= 0) & (idx[:, 1] < geometry.width))

@@ -51,4 +51,5 @@ def d_from_cost(value: int) -> float:
         return 0.0
     if value >= INOPERABLE:
         return 1.0
-    return (value - OPERABLE_MIN) / OPERABLE_SPAN
+    # 99 stands for D in [0.985, 1): keep it below 1 so that it stays operable
+    return min((value - OPERABLE_MIN) / OPERABLE_SPAN, 1.0 - 0.25 / OPERABLE_SPAN)

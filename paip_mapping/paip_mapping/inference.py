@@ -32,9 +32,23 @@ def weights_dir() -> Path:
     return Path(__file__).resolve().parent / 'weights'
 
 
-def default_weights(config: str = '8-32') -> Path:
-    """Path of the shipped state_dict for a configuration label ('8-32')."""
-    return weights_dir() / f'gridtoponet_{config}.pt'
+def source_weights_dir() -> Path:
+    """The package's source weights folder: where the trainer writes weights to be shipped."""
+    return Path(__file__).resolve().parent / 'weights'
+
+
+def default_weights(config: str = '8-32', ablation: bool = False) -> Path:
+    """Path of a shipped state_dict for a configuration label ('8-32').
+
+    The production weights (only 8-32 ships them), or with ablation=True, or where no production
+    weights exist, the weights of the Table I ablation (all three configurations trained with
+    one smaller, equal budget).
+    """
+    name = f'gridtoponet_{config}.pt'
+    production = weights_dir() / name
+    if not ablation and production.is_file():
+        return production
+    return weights_dir() / 'ablation' / name
 
 
 def save_weights(model: GridTopoNet, path: Path, record: dict) -> None:
@@ -76,6 +90,9 @@ class Predictor:
             with torch.inference_mode(), warnings.catch_warnings():
                 # the padding is computed from the (fixed) traced shape: that is intended
                 warnings.simplefilter('ignore', torch.jit.TracerWarning)
+                # torch 2.13 marks jit deprecated; it is still the fastest CPU path measured
+                # here (torch.compile needs a compiler and seconds of start-up)
+                warnings.simplefilter('ignore', DeprecationWarning)
                 traced = torch.jit.trace(self.model, example, check_trace=False)
                 self._frozen = torch.jit.freeze(traced)
                 self._frozen(example)  # first calls run the optimisation passes

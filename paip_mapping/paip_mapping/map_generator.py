@@ -115,6 +115,8 @@ def random_complete_map(rng: np.random.Generator, size: int = GRID_SIZE,
     for _ in range(wanted):
         outline = random_outline(rng, SHAPES[int(rng.integers(len(SHAPES)))])
         lo, hi = outline.min(axis=0), outline.max(axis=0)
+        if np.any(hi - lo >= size):  # larger than a small grid: drop it
+            continue
         for _ in range(tries):
             window = _place(outline, rng.uniform(-lo, size - hi), size, gap_cells)
             if window is None:

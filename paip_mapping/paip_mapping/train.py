@@ -24,7 +24,7 @@ from tqdm import tqdm
 
 from paip_mapping.evaluate import heldout_set, score
 from paip_mapping.gridtoponet import GridTopoNet, GridTopoNetConfig, parameter_count
-from paip_mapping.inference import save_weights, weights_dir
+from paip_mapping.inference import save_weights, source_weights_dir
 from paip_mapping.map_generator import (GRID_SIZE, MASK_RATE, STREAM_TRAIN, STREAM_VALIDATION,
                                         map_rng, random_batch)
 
@@ -35,7 +35,7 @@ class TrainSettings:
 
     config: str = '8-32'
     seed: int = 0
-    epochs: int = 35
+    epochs: int = 100
     steps_per_epoch: int = 20
     batch: int = 16
     crop: int = 64
@@ -44,7 +44,7 @@ class TrainSettings:
     loss: str = 'mse'
     validation_maps: int = 200
     threads: int = 1
-    max_minutes: float = 15.0
+    max_minutes: float = 30.0
     mask_rate: float = MASK_RATE
 
 
@@ -131,10 +131,12 @@ def main(argv: list[str] | None = None) -> int:
                             default=getattr(defaults, name))
     parser.add_argument('--loss', choices=('mse', 'bce'), default=defaults.loss)
     parser.add_argument('--out', type=Path, default=None,
-                        help='weights file (default: the package source weights folder)')
+                        help='weights file (default: the package source weights folder, '
+                        'whose files '
+                        'setup.py installs)')
     args = parser.parse_args(argv)
     settings = TrainSettings(**{k: v for k, v in vars(args).items() if k != 'out'})
-    out = args.out or weights_dir() / f'gridtoponet_{settings.config}.pt'
+    out = args.out or source_weights_dir() / f'gridtoponet_{settings.config}.pt'
     model, record = train(settings)
     save_weights(model, out, record)
     print(json.dumps({'weights': str(out), 'validation': record['validation'],

@@ -1,0 +1,152 @@
+"""Benchmark `paip bench-mapping --out DIR`: GridTopoNet inference and the cost map's rate.
+
+1. Inference at the production size (100 x 100), one CPU thread, for the shipped 8-32 weights:
+   eager, eager under inference_mode, traced + frozen (BatchNorm folded), and the production
+   Predictor (frozen + channels_last); median and p99 of `--runs` calls each.
+2. build_cost_map alone (numpy) on a realistic observation, median and p99.
+3. The running graph: the installed `cost_map` executable in an isolated domain, fed an observed
+   grid at `--grid-rate-hz` and a pool of objects; the receive rate and inter-arrival p99 of
+   /paip/cost_map over `--seconds`.
+Writes DIR/bench_mapping.json and prints it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from paip_mapping.cost_model import build_cost_map
+from paip_mapping.inference import Predictor, default_weights, load_model
+from paip_mapping.map_generator import STREAM_EVAL, map_rng, random_sample
+
+
+def _stats(times_ms: list[float] | np.ndarray) -> dict[str, float]:
+    times = np.asarray(times_ms)
+    return {'median_ms': float(np.median(times)), 'p99_ms': float(np.percentile(times, 99)),
+            'runs': int(times.size)}
+
+
+def _time(call, runs: int, desc: str) -> dict[str, float]:
+    for _ in range(10):
+        call()
+    times = []
+    for _ in tqdm(range(runs), desc=desc, leave=False):
+        start = time.perf_counter()
+        call()
+        times.append((time.perf_counter() - start) * 1e3)
+    return _stats(times)
+
+
+def observation(seed: int = 0) -> np.ndarray:
+    """A realistic observed grid (-1 unseen, 100 seen surface, 0 seen free in front)."""
+    sample = random_sample(map_rng(seed, STREAM_EVAL))
+    grid = np.full(sample.observed.shape, -1, dtype=np.int8)
+    grid[:10] = 0
+    grid[sample.observed > 0] = 100
+    return grid
+
+
+def bench_inference(runs: int) -> dict[str, dict]:
+    """Variants of 8-32 inference at 100 x 100 on one thread."""
+    torch.set_num_threads(1)
+    model = load_model(default_weights('8-32'))
+    grid = observation()
+    x = torch.from_numpy((grid == 100).astype(np.float32))[None, None]
+    out: dict[str, dict] = {}
+    with torch.no_grad():
+        out['eager_no_grad'] = _time(lambda: model(x), runs, 'eager')
+    with torch.inference_mode():
+        out['eager_inference_mode'] = _time(lambda: model(x), runs, 'inference_mode')
+        frozen = torch.jit.freeze(torch.jit.trace(model, x, check_trace=False))
+        out['traced_frozen'] = _time(lambda: frozen(x), runs, 'frozen')
+    predictor = Predictor(model, threads=1)
+    out['predictor_frozen_channels_last'] = _time(lambda: predictor.predict(grid), runs,
+                                                  'predictor')
+    return out
+
+
+def bench_cost_model(runs: int) -> dict[str, float]:
+    """build_cost_map on a prediction of the shipped weights, with no pool objects.
+
+    The worst case: every occupied cell is unmodelled and the growth runs to its limit.
+    """
+    from paip_mapping.synthetic import DEFAULT_GEOMETRY
+    grid = observation()
+    predicted = Predictor(load_model(default_weights('8-32'))).predict(grid)
+    return _time(lambda: build_cost_map(grid, predicted, [], DEFAULT_GEOMETRY), runs,
+                 'cost model')
+
+
+def bench_graph(seconds: float, grid_rate_hz: float) -> dict[str, float]:
+    """Receive rate of /paip/cost_map from the installed node, fed grids at grid_rate_hz."""
+    from domain_coordinator import domain_id as reserve_domain_id
+    from nav_msgs.msg import OccupancyGrid
+    from paip_bringup.testing import RosGraph
+
+    from paip_mapping.cost_map_node import LATCHED
+    from paip_mapping.synthetic import box_object, grid_msg, object_array
+    from paip_msgs.msg import ObjectArray
+
+    with reserve_domain_id() as domain, tempfile.TemporaryDirectory() as logs:
+        graph = RosGraph(domain, Path(logs))
+        try:
+            graph.start_executable('paip_mapping', 'cost_map')
+            grids = graph.publisher(OccupancyGrid, '/paip/observed_grid', LATCHED)
+            pool = graph.publisher(ObjectArray, '/paip/objects', LATCHED)
+            maps = graph.subscribe(OccupancyGrid, '/paip/cost_map', LATCHED)
+            graph.wait_for_subscribers('/paip/observed_grid', timeout=60.0)
+            pool.publish(object_array([box_object(1, (0.4, 0.2), (0.45, 0.25), (50, 50, 2))]))
+            msg = grid_msg(observation())
+            grids.publish(msg)
+            maps.wait_for(count=1, timeout=30.0)
+            arrivals: list[float] = []
+            maps.collector_times = arrivals
+            start = time.monotonic()
+            count0 = len(maps.messages)
+            next_grid = start
+            while time.monotonic() - start < seconds:
+                now = time.monotonic()
+                if grid_rate_hz > 0 and now >= next_grid:
+                    grids.publish(msg)
+                    next_grid += 1.0 / grid_rate_hz
+                time.sleep(0.002)
+            elapsed = time.monotonic() - start
+            received = len(maps.messages) - count0
+        finally:
+            graph.close()
+    return {'seconds': elapsed, 'grid_rate_hz': grid_rate_hz, 'received': received,
+            'cost_map_rate_hz': received / elapsed}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of `paip bench-mapping`."""
+    parser = argparse.ArgumentParser(prog='paip bench-mapping', description=__doc__.split(
+        '\n')[0])
+    parser.add_argument('--out', type=Path, required=True, help='output folder')
+    parser.add_argument('--runs', type=int, default=300, help='timed calls per variant')
+    parser.add_argument('--seconds', type=float, default=10.0, help='graph measurement time')
+    parser.add_argument('--grid-rate-hz', type=float, default=20.0,
+                        help='observed grids fed per second (0: only the timer publishes)')
+    parser.add_argument('--skip-graph', action='store_true', help='only the in-process parts')
+    args = parser.parse_args(argv)
+    result = {'inference_100x100_1_thread': bench_inference(args.runs),
+              'cost_model_100x100': bench_cost_model(args.runs), 'torch': torch.__version__}
+    if not args.skip_graph:
+        result['graph_timer_only'] = bench_graph(args.seconds, 0.0)
+        result['graph_fed_grids'] = bench_graph(args.seconds, args.grid_rate_hz)
+    args.out.mkdir(parents=True, exist_ok=True)
+    with open(args.out / 'bench_mapping.json', 'w', encoding='utf-8') as stream:
+        json.dump(result, stream, indent=2)
+        stream.write('\n')
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

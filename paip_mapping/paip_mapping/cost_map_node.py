@@ -1,0 +1,217 @@
+"""ROS node `cost_map`: observed grid + memory pool -> GridTopoNet -> operational cost map.
+
+Thin layer: checks and converts messages, then calls inference.Predictor and
+cost_model.build_cost_map. Publishes /paip/cost_map (reliable, transient local, depth 1) on every
+accepted observed grid and at `publish_rate_hz` (recomputed when the pool changed, else the last
+good map again). A grid whose geometry disagrees with the parameters, whose data length is wrong
+or whose values leave -1..100 is refused with a throttled error; the last good map stays.
+"""
+from __future__ import annotations
+
+import array
+import time
+from pathlib import Path
+
+import numpy as np
+from nav_msgs.msg import OccupancyGrid
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_msgs.msg import ObjectArray
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from paip_mapping import cost_values as cv
+from paip_mapping.cost_model import (CostModelSettings, GridGeometry, PoolObject,
+                                     build_cost_map)
+from paip_mapping.inference import Predictor, default_weights, load_model
+
+LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+THROTTLE_S = 2.0
+
+PARAMS = (
+    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace corner (x, y) in world, m: the '
+              'cost map origin; must match the observed grid.'),
+    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Opposite workspace corner (x, y), m.'),
+    ParamSpec('grid_size', 100, 'Cells along x (square cells; rows follow from the y extent).',
+              min=8, max=2000),
+    ParamSpec('geometry_tolerance_m', 1e-6, 'Allowed difference of the observed grid origin '
+              'and resolution from the parameters, m.', min=0.0, max=0.01),
+    ParamSpec('publish_rate_hz', 10.0, 'Rate at which the last good cost map is republished '
+              '(recomputed if the pool changed).', min=0.1, max=100.0),
+    ParamSpec('publish_on_grid', True, 'Also compute and publish on every accepted observed '
+              'grid.'),
+    ParamSpec('network_config', '8-32', 'GridTopoNet C_init-C_bot of the shipped weights.',
+              choices=('4-16', '8-32', '16-64')),
+    ParamSpec('weights_file', '', 'State_dict file; empty: the shipped weights of '
+              'network_config from share/paip_mapping/weights.'),
+    ParamSpec('inference_threads', 1, 'torch CPU threads for inference.', min=1, max=16),
+    ParamSpec('occupancy_threshold', 0.5, 'Predicted probability at or above which an unseen '
+              'cell is occupied.', min=0.01, max=0.99),
+    ParamSpec('association_radius_m', 0.05, 'How far predicted occupancy connected to a pool '
+              "object's footprint is that object's, m.", min=0.0, max=0.5),
+    ParamSpec('unmodelled_prior_d', 0.5, 'Operational cost D given to occupied cells of no '
+              'modelled object (unmodelled objects); 1 treats them as inoperable.',
+              min=0.0, max=1.0),
+    ParamSpec('unseen_as_unknown', False, 'Publish unseen, unpredicted cells as unknown (-1) '
+              'instead of free (0).'),
+    ParamSpec('theta_max', [400.0, 400.0, 20.0], 'Interaction limit [k N/m, c N s/m, f N] of '
+              'eq. 5; must match paip_perception.'),
+    ParamSpec('frame_id', 'world', 'Frame of the published cost map.'),
+)
+
+
+def _geometry(p) -> GridGeometry:
+    if len(p.workspace_min_xy) != 2 or len(p.workspace_max_xy) != 2:
+        raise ParameterError("parameters 'workspace_min_xy' / 'workspace_max_xy' refused: "
+                             'two values each expected')
+    (x0, y0), (x1, y1) = p.workspace_min_xy, p.workspace_max_xy
+    if not (x1 > x0 and y1 > y0):
+        raise ParameterError("parameter 'workspace_max_xy' refused: must exceed "
+                             'workspace_min_xy on both axes')
+    resolution = (x1 - x0) / p.grid_size
+    return GridGeometry(float(x0), float(y0), resolution, int(p.grid_size),
+                        int(round((y1 - y0) / resolution)))
+
+
+def _pool_objects(msg: ObjectArray) -> tuple[list[PoolObject], int]:
+    """Pool objects with finite footprints, and how many were dropped for a bad footprint."""
+    objects, dropped = [], 0
+    for o in msg.objects:
+        xy = np.array([(p.x, p.y) for p in o.footprint.points], dtype=float).reshape(-1, 2)
+        if len(xy) == 0:
+            xy = np.array([[o.centroid.x, o.centroid.y]])
+        if not np.all(np.isfinite(xy)):
+            dropped += 1
+            continue
+        objects.append(PoolObject(id=int(o.id), footprint_xy=xy,
+                                  theta=np.asarray(o.theta, dtype=float), state=int(o.state),
+                                  operable=bool(o.operable)))
+    return objects, dropped
+
+
+class CostMapNode(Node):
+    """The `cost_map` node."""
+
+    def __init__(self) -> None:
+        super().__init__('cost_map')
+        p = declare_parameters(self, PARAMS)
+        self.geometry = _geometry(p)
+        self.tolerance_m = p.geometry_tolerance_m
+        self.publish_on_grid = p.publish_on_grid
+        self.frame_id = p.frame_id
+        if len(p.theta_max) != 3 or min(p.theta_max) <= 0.0:
+            raise ParameterError("parameter 'theta_max' refused: three positive values expected")
+        self.settings = CostModelSettings(
+            occupancy_threshold=p.occupancy_threshold,
+            association_radius_m=p.association_radius_m,
+            unmodelled_prior_d=p.unmodelled_prior_d, unseen_free_as_unknown=p.unseen_as_unknown,
+            theta_max=tuple(float(v) for v in p.theta_max))
+        weights = Path(p.weights_file) if p.weights_file else default_weights(p.network_config)
+        if not weights.is_file():
+            raise ParameterError(f"parameter 'weights_file' refused: no weights at {weights}")
+        self.predictor = Predictor(load_model(weights), threads=p.inference_threads)
+        self.observed: np.ndarray | None = None
+        self.predicted: np.ndarray | None = None
+        self.objects: list[PoolObject] = []
+        self.dirty = False
+        self.msg: OccupancyGrid | None = None
+        self.publisher = self.create_publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+        self.create_subscription(OccupancyGrid, '/paip/observed_grid', self.on_grid, LATCHED)
+        self.create_subscription(ObjectArray, '/paip/objects', self.on_objects, LATCHED)
+        self.create_timer(1.0 / p.publish_rate_hz, self.on_timer)
+        self.get_logger().info(
+            f'cost_map: {self.geometry.width}x{self.geometry.height} grid, weights {weights} '
+            f'({self.predictor.parameters} parameters)')
+
+    def refuse(self, reason: str) -> None:
+        """Throttled error; nothing changes (the last good cost map stays)."""
+        self.get_logger().error(f'observed grid refused: {reason}; keeping the last good cost '
+                                'map', throttle_duration_sec=THROTTLE_S)
+
+    def check_grid(self, msg: OccupancyGrid) -> np.ndarray | None:
+        """The grid as (height, width) int8, or None (and a throttled error) when refused."""
+        info, g = msg.info, self.geometry
+        got = GridGeometry(info.origin.position.x, info.origin.position.y, info.resolution,
+                           info.width, info.height)
+        if not g.agrees_with(got, self.tolerance_m):
+            self.refuse(f'geometry {info.width}x{info.height} res {info.resolution:.6f} origin '
+                        f'({got.origin_x:.4f}, {got.origin_y:.4f}) but parameters say '
+                        f'{g.width}x{g.height} res {g.resolution:.6f} origin '
+                        f'({g.origin_x:.4f}, {g.origin_y:.4f})')
+            return None
+        data = np.frombuffer(msg.data, dtype=np.int8) if len(msg.data) else np.empty(0, np.int8)
+        if data.size != g.width * g.height:
+            self.refuse(f'{data.size} cells for a {g.width}x{g.height} grid')
+            return None
+        if data.size and (data.min() < -1 or data.max() > 100):
+            self.refuse(f'values outside -1..100 (min {data.min()}, max {data.max()})')
+            return None
+        return data.reshape(g.height, g.width).copy()
+
+    def on_grid(self, msg: OccupancyGrid) -> None:
+        """Accept or refuse an observed grid; predict and publish when accepted."""
+        grid = self.check_grid(msg)
+        if grid is None:
+            return
+        self.observed = grid
+        self.predicted = self.predictor.predict(grid)
+        self.stamp = msg.header.stamp
+        self.dirty = True
+        if self.publish_on_grid:
+            self.update_and_publish()
+
+    def on_objects(self, msg: ObjectArray) -> None:
+        """Keep the latest memory pool; the next tick recomputes the costs."""
+        objects, dropped = _pool_objects(msg)
+        if dropped:
+            self.get_logger().warning(f'{dropped} pool objects with non-finite footprints '
+                                      'ignored', throttle_duration_sec=THROTTLE_S)
+        self.objects = objects
+        self.dirty = True
+
+    def on_timer(self) -> None:
+        """Recompute if anything changed, then (re)publish the last good map."""
+        if self.dirty:
+            self.update_and_publish()
+        elif self.msg is not None:
+            self.publisher.publish(self.msg)
+
+    def update_and_publish(self) -> None:
+        """Build the cost map from the current inputs and publish it."""
+        if self.observed is None:
+            return
+        started = time.perf_counter()
+        result = build_cost_map(self.observed, self.predicted, self.objects, self.geometry,
+                                self.settings)
+        self.msg = self.to_msg(result.cost)
+        self.dirty = False
+        self.publisher.publish(self.msg)
+        self.get_logger().debug(f'cost map built in {(time.perf_counter() - started) * 1e3:.1f}'
+                                ' ms', throttle_duration_sec=THROTTLE_S)
+
+    def to_msg(self, cost: np.ndarray) -> OccupancyGrid:
+        """OccupancyGrid from the int8 cost grid, data copied as one buffer."""
+        msg = OccupancyGrid()
+        msg.header.frame_id = self.frame_id
+        msg.header.stamp = self.stamp
+        g = self.geometry
+        msg.info.map_load_time = self.get_clock().now().to_msg()
+        msg.info.resolution = float(g.resolution)
+        msg.info.width, msg.info.height = g.width, g.height
+        msg.info.origin.position.x, msg.info.origin.position.y = g.origin_x, g.origin_y
+        msg.info.origin.orientation.w = 1.0
+        assert cost.dtype == np.int8 and cost.min() >= cv.UNKNOWN and cost.max() <= cv.INOPERABLE
+        msg.data = array.array('b', cost.tobytes())
+        return msg
+
+
+def main(args: list[str] | None = None) -> int:
+    """Executable `cost_map`."""
+    from paip_bringup.node_main import run_node
+
+    return run_node(CostMapNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
