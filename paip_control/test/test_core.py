@@ -5,7 +5,7 @@ from control_sim import BASE_XYZ, HOME, ArmSim
 
 from paip_control.controller import ControllerConfig, ImpedanceController, order_joint_state
 from paip_control.impedance import (
-    down_rotation, rotation_error, yaw_of_down_rotation,
+    ImpedanceGains, down_rotation, rotation_error, yaw_of_down_rotation,
 )
 from paip_control.kinematics import ArmModel
 from paip_control.path_follower import PathFollower, project_onto_polyline
@@ -179,3 +179,53 @@ def test_light_box_is_pushed_and_fixed_box_stays_under_the_force_limit():
     assert max(fixed['force']) > 3.0                 # it did push
     assert max(fixed['force']) < 15.0
     assert 'BACKOFF' in fixed['state'] or 'HOLD' in fixed['state']
+
+
+def hold_home(gains, seconds=1.0):
+    """Run the law holding home; return the largest joint speed seen."""
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    ctl = ImpedanceController(arm, ControllerConfig(q_home=HOME, gains=gains,
+                                                    tactile_timeout_s=0.0))
+    peak, scale = 0.0, 1.0
+    try:
+        for _ in range(int(seconds / DT)):
+            q, qd = sim.joints()
+            result = ctl.update(q, qd, sim.time_s)
+            scale = min(scale, result.command.damping_scale)
+            sim.step(result.command.tau)
+            peak = max(peak, float(np.max(np.abs(qd))))
+    finally:
+        arm.close()
+        sim.close()
+    return peak, scale
+
+
+def test_damping_guard_keeps_an_over_damped_law_stable_at_240_hz():
+    # 2 N m s/rad of yaw damping acts on joint 7 alone, whose inertia allows about 0.29.
+    over = dict(rot_damping_nms_rad=np.array([1.0, 1.0, 2.0]))
+    unguarded, _ = hold_home(ImpedanceGains(**over, damping_dt_limit=1e9))
+    guarded, scale = hold_home(ImpedanceGains(**over))
+    assert unguarded > 5.0                   # explicit damping beyond 2 M / dt diverges
+    assert guarded < 0.01 and scale < 1.0    # scaled down, the arm stays at rest
+
+
+def test_a_teleported_arm_restarts_the_controller_at_its_new_pose():
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    ctl = ImpedanceController(arm, ControllerConfig(q_home=HOME, tactile_timeout_s=0.0,
+                                                    plan_timeout_s=0.0))
+    try:
+        ctl.set_plan(L_PATH, 0.0)
+        for _ in range(240):
+            q, qd = sim.joints()
+            sim.step(ctl.update(q, qd, sim.time_s).command.tau)
+        assert ctl.update(*sim.joints(), sim.time_s + DT).state.value == 'TRACK'
+        moved = HOME + np.array([0.2, 0, 0, 0, 0, 0, 0])
+        result = ctl.update(moved, np.zeros(7), sim.time_s + 2 * DT)
+        x, _ = arm.pose(moved)
+        assert result.state.value == 'HOLD' and result.reason == 'no plan'
+        np.testing.assert_allclose(result.reference[:2], x[:2], atol=1e-9)
+    finally:
+        arm.close()
+        sim.close()
