@@ -32,6 +32,8 @@
     max_points_per_object: 400
     wall_margin_m: 0.006
     shelf_hit_max_z_m: 0.005
+    carve_radius_m: 0.003
+    carve_margin_m: 0.01
     unmodelled_prior_cost: 0.5
     restart_jump_s: 1.0
     warn_throttle_s: 2.0

@@ -40,7 +40,7 @@ class PushPlan:
     mean_speed_m_s: float = 0.035
     speed_swing_m_s: float = 0.03
     period_s: float = 1.0
-    push_time_s: float = 3.0
+    push_time_s: float = 4.0
     push_distance_m: float = 0.12
     stop_force_n: float = 60.0
     stiffness_n_m: float = 1000.0

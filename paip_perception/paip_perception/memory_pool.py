@@ -38,6 +38,8 @@ class PoolConfig:
     max_points_per_object: int = 400
     wall_margin_m: float = 0.006
     shelf_hit_max_z_m: float = 0.005
+    carve_radius_m: float = 0.003
+    carve_margin_m: float = 0.01
 
 
 @dataclass
@@ -100,8 +102,9 @@ class MemoryPool:
                 & (xy[:, 1] >= ws.min_y_m) & (xy[:, 1] < ws.max_y_m - m))
 
     def add_proximity(self, scan: ProximityScan) -> Counter:
-        """Cluster the scan's object hits into the pool; return counts of what happened."""
+        """Carve stale points, then cluster the scan's object hits; return what happened."""
         stats: Counter = Counter()
+        stats['carved_points'] += self.carve(scan)
         pts = scan.hit_points
         if len(pts) == 0:
             return stats
@@ -111,6 +114,45 @@ class MemoryPool:
             self._add_hit(xy, scan.stamp_s)
             stats['object_hits'] += 1
         return stats
+
+    def carve(self, scan: ProximityScan) -> int:
+        """Remove object points that a ray of this scan passed clearly through.
+
+        A ray that travels through a stored surface point (within carve_radius_m of it) and
+        ends at least carve_margin_m beyond it proves that the surface is no longer there:
+        the object was pushed away or slid. This is ray carving as in occupancy mapping; the
+        margin keeps a ray that ends on the same surface from erasing it. Objects left
+        without points are dropped unless they were touched (their estimate is kept).
+        """
+        if not self.objects or len(scan.ranges) == 0:
+            return 0
+        origins = scan.origins[:, :2]
+        dirs = scan.directions[:, :2]
+        norms = np.linalg.norm(dirs, axis=1)
+        flat = norms > 0.5
+        if not flat.any():
+            return 0
+        origins, dirs = origins[flat], dirs[flat] / norms[flat, None]
+        ends = scan.ranges[flat] * norms[flat]
+        carved = 0
+        for obj in list(self.objects.values()):
+            rel = obj.points[None, :, :] - origins[:, None, :]
+            along = np.einsum('rpk,rk->rp', rel, dirs)
+            across = np.abs(rel[..., 0] * dirs[:, None, 1] - rel[..., 1] * dirs[:, None, 0])
+            through = ((along > 0.0) & (along < ends[:, None] - self.config.carve_margin_m)
+                       & (across < self.config.carve_radius_m))
+            gone = through.any(axis=0)
+            if not gone.any():
+                continue
+            carved += int(gone.sum())
+            if gone.all():
+                if obj.touched:
+                    continue
+                self.tracker.forget(obj.id)
+                del self.objects[obj.id]
+                continue
+            obj.points = obj.points[~gone]
+        return carved
 
     def _near(self, xy: np.ndarray, radius_m: float) -> list[tuple[float, int]]:
         """(distance, id) of objects with a point within radius_m of xy, nearest first."""

@@ -1,5 +1,6 @@
 """Memory pool clustering, interaction pairs, pushed objects moving, and the observed grid."""
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
@@ -44,6 +45,24 @@ def test_parts_seen_apart_merge_when_bridged():
     assert len(pool.objects) == 2
     pool.add_proximity(scan_at(box_face(0.41, 0.45, 0.30, 6), (0.43, 0.27)))
     assert len(pool.objects) == 1
+
+
+def test_rays_through_a_vanished_surface_carve_it():
+    pool = MemoryPool(WS)
+    pool.add_proximity(scan_at(box_face(0.48, 0.52, 0.30), (0.50, 0.27)))
+    pool.add_proximity(scan_at(box_face(0.58, 0.62, 0.30), (0.60, 0.27)))
+    assert len(pool.objects) == 2
+    # the first face has gone: parallel rays along +y through it now end 4 cm further
+    xs = np.linspace(0.48, 0.52, 21)
+    n = len(xs)
+    pool.add_proximity(ProximityScan(
+        1.0, np.column_stack([xs, np.full(n, 0.295), np.full(n, 0.1)]),
+        np.tile([0.0, 1.0, 0.0], (n, 1)), np.full(n, 0.045), np.ones(n, bool), 0.05))
+    ys = sorted(round(float(o.centroid()[1]), 3) for o in pool.objects.values())
+    assert ys == [0.30, 0.34]          # the 0.60 face stays, the 0.50 face moved to 0.34
+    # a ray ending on the surface itself does not carve it
+    pool.add_proximity(scan_at(box_face(0.58, 0.62, 0.30), (0.60, 0.27)))
+    assert len(pool.objects) == 2
 
 
 def test_walls_and_shelf_are_not_objects():

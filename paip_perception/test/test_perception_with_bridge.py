@@ -1,0 +1,139 @@
+"""tactile_estimator in the real loop: sim_bridge (lockstep) + impedance_controller.
+
+All three start from their installed executables. The arm pushes straight ahead (+y) from its
+home pose in stop-and-go legs of 4 cm (the controller accelerates and brakes at every leg,
+which varies the push speed, so c and f separate), once against a light movable box and once
+against a fixed one. The skin force noise is 0.2 N (the bridge's tactile_noise_n). The
+controller is given force_limit_n = 35 N and max_planar_force_n = 35 N, above theta_max's
+f = 20 N, so that a fixed object can be proven inoperable by force (see estimator.py).
+Judged against /paip/sim/ground_truth: the pool classifies each box correctly, and the light
+box's theta is within 25 % for every component the push excites (k always; c and f when
+their posterior std is below 10 % of the true value).
+"""
+import pathlib
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry, Path
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from paip_msgs.msg import InteractionObject, ObjectArray, TactileArray
+
+pytestmark = pytest.mark.integration
+
+HERE = pathlib.Path(__file__).resolve().parent
+CONFIG = HERE.parent / 'config' / 'paip_perception.yaml'
+CONTROL_CONFIG = HERE.parents[1] / 'paip_control' / 'config' / 'paip_control.yaml'
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+FORCE_LIMIT_N = 35.0
+LEG_ENDS_Y = [0.20, 0.24, 0.28, 0.32, 0.36, 0.40]
+X = 0.575
+
+
+def stamp_s(msg):
+    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+
+
+def path_msg(points):
+    msg = Path()
+    msg.header.frame_id = 'world'
+    for x, y in points:
+        pose = PoseStamped()
+        pose.header.frame_id = 'world'
+        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+        pose.pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+def start_loop(ros_graph, scenario):
+    ros_graph.start_executable('paip_sim_bridge', 'sim_bridge', params={
+        'scenario_file': str(HERE / 'scenarios' / scenario), 'mode': 'lockstep',
+        'tactile_noise_n': 0.2})
+    ros_graph.start_executable('paip_control', 'impedance_controller',
+                               params_file=CONTROL_CONFIG,
+                               params={'plan_timeout_s': 0.0, 'force_limit_n': FORCE_LIMIT_N,
+                                       'max_planar_force_n': FORCE_LIMIT_N})
+    ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG,
+                               params={'use_sim_time': True})
+    topics = {
+        'odom': ros_graph.subscribe(Odometry, '/paip/ee_odom', 10),
+        'tactile': ros_graph.subscribe(TactileArray, '/paip/tactile', 500),
+        'objects': ros_graph.subscribe(ObjectArray, '/paip/objects', LATCHED),
+        'truth': ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED),
+    }
+    ros_graph.wait_for_subscribers('/paip/plan', timeout=60.0)
+    ros_graph.wait_for_subscribers('/paip/tactile', count=2, timeout=60.0)
+    topics['odom'].wait_for(1, timeout=60.0)
+    topics['objects'].wait_for(1, timeout=60.0)
+    return topics
+
+
+def pool_object(msg):
+    """The pool object the arm has worked on (most interaction pairs), or None."""
+    touched = [o for o in msg.objects if o.state != InteractionObject.UNMODELLED]
+    return max(touched, key=lambda o: o.sample_count) if touched else None
+
+
+def push_legs(ros_graph, topics, stop=None, leg_timeout_s=6.0):
+    """Drive the plan leg by leg; each leg ends on arrival, on stop(), or after the timeout."""
+    pub = ros_graph.publisher(Path, '/paip/plan')
+    for end_y in LEG_ENDS_Y:
+        odom = topics['odom'].latest
+        start_t = stamp_s(odom)
+        y0 = odom.pose.pose.position.y
+        pub.publish(path_msg([(X, y0), (X, end_y)]))
+
+        def leg_done():
+            o = topics['odom'].latest
+            arrived = abs(o.pose.pose.position.y - end_y) < 0.004
+            return arrived or (stop is not None and stop()) or stamp_s(o) - start_t > leg_timeout_s
+
+        ros_graph.wait_until(leg_done, 240.0, f'the push leg to y = {end_y}')
+        if stop is not None and stop():
+            return
+
+
+def test_light_box_is_modelled_operable_with_theta_within_25_percent(ros_graph):
+    topics = start_loop(ros_graph, 'perception_light_box.yaml')
+    push_legs(ros_graph, topics)
+    truth = topics['truth'].latest.objects[0]
+    assert truth.operable and not truth.fixed
+    msg = topics['objects'].wait_for(1, timeout=30.0, predicate=lambda m: pool_object(m)
+                                     is not None and pool_object(m).sample_count >= 30)[-1]
+    obj = pool_object(msg)
+    true_theta = np.array(truth.theta)
+    est = np.array(obj.theta)
+    std = np.sqrt(np.diag(np.array(obj.covariance).reshape(3, 3)))
+    report = f'estimated {est.round(2)} +- {std.round(2)}, true {true_theta}, n {obj.sample_count}'
+    print(report)
+    assert obj.operable, report
+    assert np.hypot(obj.centroid.x - truth.pose.position.x,
+                    obj.centroid.y - truth.pose.position.y) < 0.05, report
+    excited = std < 0.10 * true_theta
+    excited[0] = True
+    rel = np.abs(est - true_theta) / true_theta
+    assert np.all(rel[excited] <= 0.25), report
+    assert truth.pose.position.y - 0.30 > 0.05          # it was really pushed
+
+
+def test_fixed_box_is_flagged_inoperable_before_the_force_limit(ros_graph):
+    topics = start_loop(ros_graph, 'perception_fixed_box.yaml')
+
+    def flagged():
+        obj = pool_object(topics['objects'].latest)
+        return obj is not None and not obj.operable
+
+    push_legs(ros_graph, topics, stop=flagged)
+    msgs = topics['objects'].wait_for(1, timeout=30.0, predicate=lambda m: pool_object(m)
+                                      is not None and not pool_object(m).operable)
+    first = msgs[0]
+    obj = pool_object(first)
+    truth = topics['truth'].latest.objects[0]
+    assert truth.fixed and not truth.operable
+    assert obj.state == InteractionObject.MODELLED and obj.operational_cost == 1.0
+    before = [e.normal_force_n for m in topics['tactile'].messages
+              if stamp_s(m) <= stamp_s(first) for e in m.elements]
+    assert before and max(before) < FORCE_LIMIT_N
