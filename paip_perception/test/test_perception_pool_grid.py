@@ -1,6 +1,5 @@
 """Memory pool clustering, interaction pairs, pushed objects moving, and the observed grid."""
 import numpy as np
-import pytest
 from hypothesis import given, settings, strategies as st
 
 from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
