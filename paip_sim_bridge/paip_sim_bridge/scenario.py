@@ -28,9 +28,13 @@ DECIMALS = 5
 WORKSPACE_MIN_XY = (0.30, 0.05)
 WORKSPACE_MAX_XY = (0.85, 0.60)
 HOME_EE_XY = (0.575, 0.08)
-# Shadow of the arm at home below the tallest object (0.245 m), found by casting down at it,
-# dilated by 1 cm: generated objects stay out of it so the arm never starts inside one.
-HOME_KEEPOUT = ((0.50, 0.0), (0.68, 0.0), (0.68, 0.19), (0.50, 0.19))
+# Shadow of the arm at home below the tallest object (0.245 m): where a 0.245 m column on the
+# shelf touches the arm (closest points; casting down misses links the ray starts inside),
+# dilated by 1 cm, convex hull. Generated objects stay out of it so the arm never starts in one.
+HOME_KEEPOUT = ((0.489, 0.061), (0.495, 0.035), (0.515, 0.009), (0.541, -0.001), (0.623, -0.001),
+                (0.67, 0.014), (0.685, 0.04), (0.69, 0.061), (0.69, 0.133), (0.68, 0.179),
+                (0.67, 0.205), (0.659, 0.22), (0.634, 0.246), (0.608, 0.256), (0.551, 0.256),
+                (0.531, 0.241), (0.495, 0.123), (0.489, 0.102))
 # Targets stay where the arm can put its control point without touching the cabinet: its
 # wrist is 0.09 m in radius, and near the front corners its elbow swings into the side walls.
 TARGET_MARGIN_SIDES_M = 0.09

@@ -172,6 +172,17 @@ def test_reaching_the_target_is_success(make_bridge):
     assert not bridge.episode().targets_reached.any() and bridge.episode().episode == 2
 
 
+@pytest.mark.parametrize('seed,fill', [(2, 0.0), (3, 0.9), (4, 0.5)])
+def test_generated_objects_never_start_touching_the_arm(make_bridge, seed, fill):
+    scenario = generate(GeneratorConfig(seed=seed, object_count=15, fill_ratio=fill,
+                                        fixed_probability=0.3))
+    bridge = make_bridge(scenario)
+    for _ in range(24):
+        bridge.step()
+    assert bridge.episode().max_contact_force_n == 0.0
+    assert max(o.displacement_m for o in bridge.ground_truth()) < 1e-3
+
+
 def test_same_seed_same_object_poses(make_bridge):
     scenario = generate(GeneratorConfig(seed=11, object_count=8))
     poses = []
