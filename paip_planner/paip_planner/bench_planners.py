@@ -22,7 +22,7 @@ import numpy as np
 PLANNERS = ('rrtconnect', 'biest', 'bitstar', 'prm')
 SAMPLER_NAMES = ('uniform', 'hybrid', 'static', 'learned')
 BUILT = {
-    ('rrtconnect', 'uniform'): 'OMPL RRTConnect (C++), its own uniform sampler: the node\'s planner',
+    ('rrtconnect', 'uniform'): 'OMPL RRTConnect (C++), its own uniform sampler (the node\'s)',
     ('rrtconnect', '*'): 'Python RRT-Connect drawing from the sampler (OMPL binds no '
                          'StateSpace sampler allocator)',
     ('biest', '*'): 'Python bidirectional EST (density-weighted node choice, expansion towards '
@@ -95,16 +95,19 @@ def run_combination(planner_name: str, sampler_name: str, maps, queries, limit_s
         setup_s = time.perf_counter() - t
         for q, (sc, sr, gc, gr) in enumerate(qs.tolist()):
             start, goal = np.array([sc + 0.5, sr + 0.5]), np.array([gc + 0.5, gr + 0.5])
-            t = time.perf_counter()
+            t, cpu = time.perf_counter(), time.process_time()
             result = planner.plan(start, goal, limit_s)
             time_s = time.perf_counter() - t
+            cpu_s = time.process_time() - cpu
             exact = bool(result.success and gg.path_is_clear(grid, result.path)
                          and np.allclose(result.path[0], start)
                          and np.allclose(result.path[-1], goal))
             row = {'map': m, 'query': q, 'planner': planner_name, 'sampler': sampler_name,
-                   'success': exact, 'time_s': time_s, 'within_limit': exact and time_s <= limit_s,
+                   'success': exact, 'time_s': time_s, 'cpu_s': cpu_s,
+                   'within_limit': exact and time_s <= limit_s,
                    'path': np.round(result.path, 4).tolist() if result.success else [],
-                   'length_cells': result.length_cells, 'operational_cost': result.operational_cost,
+                   'length_cells': result.length_cells,
+                   'operational_cost': result.operational_cost,
                    'tier': result.tier, 'reason': result.reason, 'map_setup_s': setup_s,
                    'crosses_inoperable': bool(result.success and not gg.path_is_clear(
                        grid, result.path))}
@@ -124,6 +127,8 @@ def summarise(rows: list[dict]) -> dict:
             'median_ms': 1e3 * float(np.median(times)),
             'p99_ms': 1e3 * float(np.percentile(times, 99)),
             'max_ms': 1e3 * float(times.max()),
+            'cpu_median_ms': 1e3 * float(np.median([r['cpu_s'] for r in rows])),
+            'cpu_p99_ms': 1e3 * float(np.percentile([r['cpu_s'] for r in rows], 99)),
             'crossing': sum(r['crosses_inoperable'] for r in rows),
             'length': float(np.mean([r['length_cells'] for r in ok])) if ok else float('nan'),
             'op_cost': float(np.mean([r['operational_cost'] for r in ok])) if ok else float('nan'),
@@ -206,7 +211,8 @@ def main(argv: list[str] | None = None) -> int:
     maps, queries = load_maps(args)
     combos = list(itertools.product(args.planner or PLANNERS, args.sampler or SAMPLER_NAMES))
     args.out.mkdir(parents=True, exist_ok=True)
-    total = len(combos) * queries.shape[0] * queries.shape[1] * (1 + args.cost_ablation)
+    per_combo = queries.shape[0] * queries.shape[1]
+    total = per_combo * (len(combos) + 2 * args.cost_ablation)
     stats, rows_by_combo = {}, {}
     with tqdm(total=total, desc='bench-planners') as progress, open(
             args.out / 'queries.jsonl', 'w') as out_file:
@@ -227,24 +233,29 @@ def main(argv: list[str] | None = None) -> int:
 def write_summary(args, maps, queries, stats: dict, ablation: str) -> None:
     """DIR/summary.md."""
     source = str(args.maps) if args.maps else f'generated, seed {args.seed}'
-    lines = [f'# E1 planner benchmark\n',
+    lines = ['# E1 planner benchmark\n',
              f'Command: `paip bench-planners {" ".join(_argv_echo(args))}`  ',
              f'Maps: {len(maps)} ({source}), {queries.shape[1]} queries each, '
              f'{100 * float((maps >= 1).mean()):.1f} % of cells inoperable, '
              f'{100 * float(((maps > 0) & (maps < 1)).mean()):.1f} % operable; time limit '
              f'{args.time_limit} s per query.\n',
              '| planner | sampler | exact success % | exact within limit % | median ms | p99 ms '
-             '| max ms | paths crossing inoperable | mean length | mean op. cost | built as |',
-             '|---|---|---|---|---|---|---|---|---|---|---|']
+             '| max ms | CPU median / p99 ms | paths crossing inoperable | mean length '
+             '| mean op. cost | built as |',
+             '|---|---|---|---|---|---|---|---|---|---|---|---|']
     for (p, s), st in stats.items():
         lines.append(f'| {p} | {s} | {st["success"]:.1f} | {st["within"]:.1f} | '
                      f'{st["median_ms"]:.2f} | {st["p99_ms"]:.2f} | {st["max_ms"]:.2f} | '
-                     f'{st["crossing"]} | {st["length"]:.1f} | {st["op_cost"]:.3f} | '
+                     f'{st["cpu_median_ms"]:.2f} / {st["cpu_p99_ms"]:.2f} | {st["crossing"]} | '
+                     f'{st["length"]:.1f} | {st["op_cost"]:.3f} | '
                      f'{built(p, s)} |')
     setup = np.median([st['setup_ms'] for st in stats.values()])
-    lines += ['', f'Times: the whole plan() call of each query; map loading apart (median '
-              f'{setup:.2f} ms per map). Same pipeline for all: free space first, operable '
-              'cells when needed, exact cell-by-cell check of every returned path.']
+    lines += ['', f'Times: wall time of the whole plan() call of each query (CPU: process time '
+              'of the same call, all threads; it shows what contention on a shared machine '
+              f'adds); map loading apart (median {setup:.2f} ms per map). Same pipeline for '
+              'all: free space first, operable cells when needed, exact cell-by-cell check of '
+              'every returned path. Lengths and operational costs (integral of cell cost along '
+              'the path) in cells, over successful queries.']
     if ablation:
         lines += ['', '## What the cost handling buys (RRT-Connect + uniform)', '', ablation]
     (args.out / 'summary.md').write_text('\n'.join(lines) + '\n')

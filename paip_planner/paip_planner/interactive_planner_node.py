@@ -4,7 +4,8 @@ Subscriptions only store the latest input; a timer on the node clock (so /clock 
 use_sim_time is true) wakes a worker thread that plans with planning_core and publishes
 /paip/plan, /paip/planner/stats and /paip/motion_intent. Planning therefore never blocks the
 executor: subscriptions and the Reach action keep flowing while OMPL runs. A tick that arrives
-while a replan is still running is merged into the next one (the rate stat shows it).
+while a replan is still running is merged into the next one (the rate stat shows it); a new cost
+map wakes the worker at once, so map-to-plan latency does not wait for the next tick.
 """
 from __future__ import annotations
 
@@ -125,6 +126,7 @@ class InteractivePlannerNode(Node):
         with self.lock:
             self.grid, self.grid_stamp = grid, msg.header.stamp
             self.grid_version += 1
+        self.wake.set()  # a new map is planned on at once, not at the next tick
 
     def _on_odom(self, msg: Odometry) -> None:
         p = msg.pose.pose.position

@@ -1,8 +1,10 @@
 """The learned sampler's network: predicts where a path from start to goal runs on a cost map.
 
-Input: 3 x H x W (cost, a Gaussian blob at the start, one at the goal); output: per-cell logit
-that the cell lies on (or next to) a solved path. Small on purpose (about 33 k parameters, working at half
-resolution: a few ms on one CPU thread for a 100 x 100 map), since its inference is part of every query's 20 ms.
+Input: 4 x H x W (cost, a Gaussian blob at the start, one at the goal, a Gaussian ridge along
+the straight start-goal segment: the prior a path deviates from, which a small network could not
+see across a 100-cell map by itself); output: per-cell logit
+that the cell lies on (or next to) a solved path. Small on purpose (about 33 k parameters,
+working at half resolution: a few ms on one CPU thread for a 100 x 100 map), since its inference
 Trained by ``paip train-sampler`` on maps generated from a seed disjoint from the benchmark's,
 labelled with this package's own planner (RRT-Connect, generous time, shortened paths); the
 weights ship in paip_planner/weights/learned_sampler.pt.
@@ -29,7 +31,7 @@ def build_model():
 
         def __init__(self):
             super().__init__()
-            self.enc = nn.Sequential(nn.AvgPool2d(2), nn.Conv2d(3, 16, 3, padding=1), nn.ReLU(),
+            self.enc = nn.Sequential(nn.AvgPool2d(2), nn.Conv2d(4, 16, 3, padding=1), nn.ReLU(),
                                      nn.Conv2d(16, 16, 3, padding=2, dilation=2), nn.ReLU())
             self.mid = nn.Sequential(
                 nn.MaxPool2d(2), nn.Conv2d(16, 32, 3, padding=1), nn.ReLU(),
@@ -47,19 +49,28 @@ def build_model():
 
 
 def encode(cost: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """The 3-channel input for one query (float32)."""
+    """The 4-channel input for one query (float32)."""
     h, w = cost.shape
     rows, cols = np.mgrid[0:h, 0:w] + 0.5
-    out = np.empty((3, h, w), dtype=np.float32)
+    out = np.empty((4, h, w), dtype=np.float32)
     out[0] = cost
     for k, p in ((1, start), (2, goal)):
         out[k] = np.exp(-((cols - p[0]) ** 2 + (rows - p[1]) ** 2) / (2.0 * 3.0 ** 2))
+    d = np.asarray(goal, dtype=float) - np.asarray(start, dtype=float)
+    t = np.clip(((cols - start[0]) * d[0] + (rows - start[1]) * d[1]) / max(d @ d, 1e-9), 0, 1)
+    dist2 = (cols - start[0] - t * d[0]) ** 2 + (rows - start[1] - t * d[1]) ** 2
+    out[3] = np.exp(-dist2 / (2.0 * 8.0 ** 2))
     return out
 
 
 def load_model(path: pathlib.Path = WEIGHTS):
-    """The shipped network, loaded once per process."""
+    """The shipped network, loaded once per process.
+
+    Inference runs on one torch thread: with more, torch's idle OpenMP workers spin and starve
+    the planners (and PRM's roadmap thread) of the CPU on this 2-core machine.
+    """
     import torch
+    torch.set_num_threads(1)
     key = str(path)
     if key not in _MODEL_CACHE:
         model = build_model()
@@ -148,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seed', type=int, default=1000,
                         help='map seed (the benchmark uses 0: keep them apart)')
     parser.add_argument('--maps', type=int, default=300, help='training maps (4 queries each)')
-    parser.add_argument('--epochs', type=int, default=8)
+    parser.add_argument('--epochs', type=int, default=12)
     parser.add_argument('--threads', type=int, default=1, help='torch threads (shared machine)')
     parser.add_argument('--out', type=pathlib.Path, default=WEIGHTS, help='weights file')
     args = parser.parse_args(argv)

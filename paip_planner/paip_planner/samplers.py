@@ -53,9 +53,10 @@ class HybridSampler(Sampler):
     name = 'hybrid'
 
     def prepare(self, cost: np.ndarray, start: np.ndarray, goal: np.ndarray) -> None:
+        """Find the border cells of this map."""
         super().prepare(cost, start, goal)
         free = cost <= 0.0
-        blocked = np.pad(~free, 1, constant_values=True)
+        blocked = np.pad(~free, 1, constant_values=False)  # the map edge is no object border
         border = free & (blocked[:-2, 1:-1] | blocked[2:, 1:-1]
                          | blocked[1:-1, :-2] | blocked[1:-1, 2:])
         self.cells = np.argwhere(border)[:, ::-1].astype(float)  # (col, row)
@@ -93,6 +94,7 @@ class StaticSampler(Sampler):
     _points: np.ndarray | None = None
 
     def prepare(self, cost: np.ndarray, start: np.ndarray, goal: np.ndarray) -> None:
+        """Restart the fixed point set, scaled to this map."""
         super().prepare(cost, start, goal)
         if StaticSampler._points is None:
             StaticSampler._points = np.stack([halton(4096, 2), halton(4096, 3)], axis=1)
@@ -100,6 +102,7 @@ class StaticSampler(Sampler):
         self._static = (StaticSampler._points * (w, h)).tolist()[::-1]
 
     def sample(self) -> tuple[float, float]:
+        """The next fixed point (uniform once all 4096 are used)."""
         if not self._static:
             return super().sample()
         return tuple(self._static.pop())
@@ -116,6 +119,7 @@ class LearnedSampler(Sampler):
         self.model = model if model is not None else load_model()
 
     def prepare(self, cost: np.ndarray, start: np.ndarray, goal: np.ndarray) -> None:
+        """Run the network for this query (part of the query's time)."""
         super().prepare(cost, start, goal)
         from paip_planner.learned_sampler import predict
         heat = predict(self.model, cost, start, goal).ravel().astype(float) + 1e-6

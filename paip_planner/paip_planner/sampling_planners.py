@@ -52,6 +52,7 @@ class PySolverBase:
             self._prepared = key
 
     def point_ok(self, x: float, y: float) -> bool:
+        """The validity table's answer for one point."""
         return self.valid[int(y * SUBDIV) * self.stride + int(x * SUBDIV)]
 
     def motion_ok(self, ax: float, ay: float, bx: float, by: float) -> bool:
@@ -66,6 +67,7 @@ class PySolverBase:
         return True
 
     def steer(self, ax: float, ay: float, bx: float, by: float) -> tuple[float, float]:
+        """b, or the point at distance ``range`` from a towards b."""
         d = math.hypot(bx - ax, by - ay)
         if d <= self.range:
             return bx, by
@@ -109,6 +111,7 @@ class PyRRTConnect(PySolverBase):
     """RRT-Connect in Python with a pluggable sampler."""
 
     def solve(self, s, g, budget_s, deadline, cost):
+        """(path, '') or (None, why not), as OmplSolver.solve."""
         self.prepare(cost, s, g)
         end = min(deadline, time.perf_counter() + budget_s)
         if self.motion_ok(s[0], s[1], g[0], g[1]):
@@ -138,6 +141,7 @@ class PyBiEST(PySolverBase):
     """Bidirectional EST in Python with a pluggable sampler (OMPL's BiEST is not bound)."""
 
     def solve(self, s, g, budget_s, deadline, cost):
+        """(path, '') or (None, why not), as OmplSolver.solve."""
         self.prepare(cost, s, g)
         end = min(deadline, time.perf_counter() + budget_s)
         if self.motion_ok(s[0], s[1], g[0], g[1]):
@@ -177,6 +181,7 @@ class PyLazyBatchPlanner(PySolverBase):
     first_batch = 150
 
     def solve(self, s, g, budget_s, deadline, cost):
+        """(path, '') or (None, why not), as OmplSolver.solve."""
         self.prepare(cost, s, g)
         end = min(deadline, time.perf_counter() + budget_s)
         if self.motion_ok(s[0], s[1], g[0], g[1]):
@@ -276,6 +281,7 @@ class SampledOmplSolver(OmplSolver):
         self._prepared = None
 
     def solve(self, s, g, budget_s, deadline, cost):
+        """(path, '') or (None, why not), as OmplSolver.solve."""
         key = (id(cost), int(s[0]), int(s[1]), int(g[0]), int(g[1]))
         if key != self._prepared:
             self.sampler.prepare(cost, s, g)

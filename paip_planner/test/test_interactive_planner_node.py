@@ -118,3 +118,71 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
                             and m.header.stamp.sec * 1e9 + m.header.stamp.nanosec
                             > seen.header.stamp.sec * 1e9 + seen.header.stamp.nanosec)[-1]
     assert np.allclose([back.target.x, back.target.y], GOAL_XY, atol=1e-9)
+
+
+def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph):
+    from rclpy.action import ActionClient
+
+    from paip_msgs.action import Reach
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    node = ros_graph.start_executable('paip_planner', 'interactive_planner',
+                                      params={'use_sim_time': False})
+    ros_graph.wait_for_subscribers('/paip/cost_map', timeout=20.0)
+    ros_graph.wait_for_subscribers('/paip/ee_odom', timeout=20.0)
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[40:60, 70:90] = 100           # an inoperable object around cell (80, 50)
+    map_pub.publish(cost_map_msg(grid))
+    odom = Odometry()
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(START_XY[0]), float(START_XY[1])
+    odom_pub.publish(odom)
+    client = ActionClient(ros_graph.node, Reach, '/paip/reach')
+    ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
+
+    def send(target_xy):
+        goal = Reach.Goal()
+        goal.target.header.frame_id = 'world'
+        goal.target.point.x, goal.target.point.y = float(target_xy[0]), float(target_xy[1])
+        goal.tolerance_m = 0.005
+        future = client.send_goal_async(goal)
+        ros_graph.wait_until(future.done, 10.0, 'goal acceptance')
+        handle = future.result()
+        assert handle.accepted
+        result = handle.get_result_async()
+        return result
+
+    # a goal inside the inoperable object: aborted as unreachable, not left spinning
+    inside = ORIGIN + np.array([80.5, 50.5]) * RES
+    result = send(inside)
+    ros_graph.wait_until(result.done, 10.0, 'the unreachable goal to end')
+    assert not result.result().result.success
+    assert 'unreachable' in result.result().result.reason
+    assert intents.wait_for(1, timeout=5.0,
+                            predicate=lambda m: m.mode == MotionIntent.UNREACHABLE)
+
+    # a reachable goal: plans arrive; moving the end effector there ends it with success
+    target = ORIGIN + np.array([60.5, 20.5]) * RES
+    result = send(target)
+    plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) >= 2 and np.allclose(
+        path_cells(m)[-1], [60.5, 20.5], atol=1e-6))[-1]
+    assert gg.path_is_clear(grid / 100.0, path_cells(plan))
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(target[0]), float(target[1])
+    odom_pub.publish(odom)
+    ros_graph.wait_until(result.done, 10.0, 'the reachable goal to end')
+    assert result.result().result.success and result.result().result.reason == 'reached'
+
+    # a map of the wrong size is refused: the node keeps planning on the last good map
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(START_XY[0]), float(START_XY[1])
+    odom_pub.publish(odom)
+    bad = cost_map_msg(np.zeros((N, N)))
+    bad.info.width = bad.info.height = 50
+    bad.data = [0] * 2500
+    plans.clear()
+    map_pub.publish(bad)
+    ros_graph.wait_until(lambda: 'cost map 50 x 50 refused' in node.output(), 10.0,
+                         'the refusal warning')
+    later = plans.wait_for(5, timeout=5.0)[-1]
+    assert gg.path_is_clear(grid / 100.0, path_cells(later))
+    assert node.returncode is None
