@@ -194,3 +194,30 @@ def test_same_seed_same_object_poses(make_bridge):
     for oid, (position, orientation) in poses[0].items():
         np.testing.assert_array_equal(position, poses[1][oid][0])
         np.testing.assert_array_equal(orientation, poses[1][oid][1])
+
+
+def test_an_arm_push_measures_the_drawn_theta(make_bridge):
+    """Skin force along the push = k dx + c v + f + m a: a least-squares fit gets theta back."""
+    k, c, f, mass = 200.0, 80.0, 10.0, 2.0
+    bridge = make_bridge(one_object([0.575, 0.25], theta=(k, c, f), mass=mass))
+    body = bridge.bodies.objects[0]
+    start = bridge.ee_state().position.copy()
+    rows, previous_v = [], 0.0
+    for i in range(int(3.5 / bridge.dt)):
+        goal = start.copy()
+        goal[1] = min(0.40, start[1] + 0.05 * i * bridge.dt)
+        bridge.set_command(bridge.arm.impedance_torques(goal, force_limit_n=80.0))
+        bridge.step()
+        v = pb.getBaseVelocity(body, physicsClientId=bridge.client)[0][1]
+        accel, previous_v = (v - previous_v) / bridge.dt, v
+        reading = bridge.tactile()
+        if reading.unit_ids.size and v > 0.005:
+            push = -float(np.sum(reading.normals[:, 1] * reading.forces_n))
+            dx = bridge.ground_truth()[0].position[1] - 0.25
+            rows.append((dx, v, 1.0, push - mass * accel))
+    data = np.array(rows)
+    assert len(data) > 200
+    fit = np.linalg.lstsq(data[:, :3], data[:, 3], rcond=None)[0]
+    assert fit[0] == pytest.approx(k, rel=0.15)
+    assert fit[1] == pytest.approx(c, rel=0.3)
+    assert fit[2] == pytest.approx(f, rel=0.25)  # the wrist presses down a little: more friction
