@@ -143,7 +143,8 @@ class SimBridgeNode(Node):
             f'sim_bridge up: {len(self.bridge.scenario.objects)} objects, '
             f'{self.bridge.skin.layout.unit_count} skin units, '
             f'{self.bridge.skin.layout.ray_count} rays, mode {self.p.mode}, '
-            f'real_time_factor {self.p.real_time_factor}')
+            f'real_time_factor {self.p.real_time_factor}; holding the arm at home until '
+            'effort commands arrive on /paip/effort_command')
 
     # ------------------------------------------------------------------ set-up
 
