@@ -86,7 +86,7 @@ def push_legs(ros_graph, topics, stop=None, leg_timeout_s=6.0):
         y0 = odom.pose.pose.position.y
         pub.publish(path_msg([(X, y0), (X, end_y)]))
 
-        def leg_done():
+        def leg_done(end_y=end_y, start_t=start_t):
             o = topics['odom'].latest
             arrived = abs(o.pose.pose.position.y - end_y) < 0.004
             return arrived or (stop is not None and stop()) or stamp_s(o) - start_t > leg_timeout_s
