@@ -161,36 +161,63 @@ def summarise(spec, core: PerceptionCore, touch_t, start_t, end_t, max_force, st
     return line
 
 
-def summary_of(lines: list[dict], wall_s: float) -> dict:
-    """Per-component errors (operable, converged objects) and classification accuracy."""
-    names = ('k', 'c', 'f')
-    correct = [ln['estimated_operable'] == ln['true_operable'] for ln in lines]
-    operable = [ln for ln in lines if ln['true_operable'] and ln.get('converged')]
-    out = {'objects': len(lines), 'operable_accuracy': float(np.mean(correct)),
-           'true_operable': sum(ln['true_operable'] for ln in lines),
-           'false_inoperable': sum(ln['true_operable'] and not ln['estimated_operable']
-                                   for ln in lines),
-           'false_operable': sum(not ln['true_operable'] and ln['estimated_operable']
-                                 for ln in lines),
-           'operable_converged': len(operable),
-           'operable_not_converged': sum(ln['true_operable'] and not ln.get('converged')
-                                         for ln in lines),
-           'wall_time_s': round(wall_s, 1)}
-    for i, name in enumerate(names):
-        if not operable:
-            break
-        true = np.array([ln['true_theta'][i] for ln in operable])
-        est = np.array([ln['estimated_theta'][i] for ln in operable])
+def _errors(lines: list[dict], prefix: str) -> dict:
+    """Median / p90 relative and median absolute error per component, share within 25 %."""
+    out: dict = {}
+    if not lines:
+        return out
+    for i, name in enumerate(('k', 'c', 'f')):
+        true = np.array([ln['true_theta'][i] for ln in lines])
+        est = np.array([ln['estimated_theta'][i] for ln in lines])
         rel = np.abs(est - true) / true
-        out[f'{name}_rel_error_median'] = round(float(np.median(rel)), 4)
-        out[f'{name}_rel_error_p90'] = round(float(np.percentile(rel, 90)), 4)
-        out[f'{name}_abs_error_median'] = round(float(np.median(np.abs(est - true))), 4)
-        out[f'{name}_within_25pct'] = round(float(np.mean(rel <= 0.25)), 4)
+        out[f'{prefix}{name}_rel_error_median'] = round(float(np.median(rel)), 4)
+        out[f'{prefix}{name}_rel_error_p90'] = round(float(np.percentile(rel, 90)), 4)
+        out[f'{prefix}{name}_abs_error_median'] = round(float(np.median(np.abs(est - true))), 4)
+        out[f'{prefix}{name}_within_25pct'] = round(float(np.mean(rel <= 0.25)), 4)
+    return out
+
+
+def _classification(lines: list[dict]) -> dict:
+    """Accuracy of the operable / inoperable decision and its two kinds of error."""
+    return {'objects': len(lines),
+            'operable_accuracy': round(float(np.mean(
+                [ln['estimated_operable'] == ln['true_operable'] for ln in lines])), 4),
+            'true_operable': sum(ln['true_operable'] for ln in lines),
+            'false_inoperable': sum(ln['true_operable'] and not ln['estimated_operable']
+                                    for ln in lines),
+            'false_operable': sum(not ln['true_operable'] and ln['estimated_operable']
+                                  for ln in lines),
+            'operable_converged': sum(ln['true_operable'] and bool(ln.get('converged'))
+                                      for ln in lines)}
+
+
+def summary_of(lines: list[dict], wall_s: float) -> dict:
+    """Classification, per-component errors, convergence times, and all of it by shape.
+
+    Errors are given over the converged operable objects and over every touched operable one.
+    """
+    out = _classification(lines)
+    out['wall_time_s'] = round(wall_s, 1)
+    operable = [ln for ln in lines if ln['true_operable'] and ln['estimated_theta']]
+    out.update(_errors([ln for ln in operable if ln.get('converged')], 'converged_'))
+    out.update(_errors(operable, 'all_operable_'))
     conv = [ln['sim_time_to_converge_s'] for ln in lines
             if ln.get('sim_time_to_converge_s') is not None]
     if conv:
         out['sim_time_to_converge_s_median'] = round(float(np.median(conv)), 3)
         out['sim_time_to_converge_s_p99'] = round(float(np.percentile(conv, 99)), 3)
+    stalls = [ln['sim_time_to_converge_s'] for ln in lines if ln.get('stalled')]
+    if stalls:
+        out['sim_time_to_stall_s_median'] = round(float(np.median(stalls)), 3)
+        out['stall_force_n_max'] = round(max(ln['max_force_n'] for ln in lines
+                                             if ln.get('stalled')), 2)
+    out['by_shape'] = {}
+    for shape in sorted({ln['shape'] for ln in lines}):
+        group = [ln for ln in lines if ln['shape'] == shape]
+        entry = _classification(group)
+        entry.update(_errors([ln for ln in group if ln['true_operable']
+                              and ln['estimated_theta']], 'all_operable_'))
+        out['by_shape'][shape] = entry
     return out
 
 
