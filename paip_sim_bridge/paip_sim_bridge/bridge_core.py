@@ -10,8 +10,9 @@ for the proximity rays, whose movable objects are synced to the physics poses be
 """
 from __future__ import annotations
 
+import os
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pybullet as pb
@@ -96,6 +97,10 @@ class SimBridge:
     """Physics, e-skin and episode for one scenario at a time."""
 
     def __init__(self, config: BridgeConfig, scenario: Scenario):
+        # PyBullet's GUI aborts the process without a display: fall back to DIRECT instead.
+        self.gui_unavailable = config.gui and not os.environ.get('DISPLAY')
+        if self.gui_unavailable:
+            config = replace(config, gui=False)
         self.config = config
         self.dt = 1.0 / config.physics_hz
         self.client = pb.connect(pb.GUI if config.gui else pb.DIRECT)

@@ -122,6 +122,8 @@ class SimBridgeNode(Node):
         super().__init__('sim_bridge', **node_kwargs)
         self.p = declare_parameters(self, PARAMS)
         self.bridge = SimBridge(self._config(), self._initial_scenario())
+        if self.bridge.gui_unavailable:
+            self.get_logger().warn('gui requested but no DISPLAY is set: running DIRECT')
         self._qos()
         self.create_subscription(Float64MultiArray, '/paip/effort_command', self._on_command,
                                  QoSProfile(depth=10))
