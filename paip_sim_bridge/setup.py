@@ -26,6 +26,7 @@ setup(
         'console_scripts': [
             'sim_bridge = paip_sim_bridge.sim_bridge_node:main',
             'bench_bridge = paip_sim_bridge.bench_bridge:main',
+            'make_scenario = paip_sim_bridge.make_scenario:main',
         ],
     },
 )

@@ -30,7 +30,7 @@ from paip_sim_bridge.world import CabinetGeometry
 
 WARN_THROTTLE_S = 2.0
 TIMER_PERIOD_S = 0.001
-MAX_BURST_WALL_S = 0.02
+MAX_BURST_WALL_S = 0.005
 MAX_LAG_S = 0.1
 MODES = ('paced', 'lockstep')
 
