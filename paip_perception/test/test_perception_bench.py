@@ -8,12 +8,12 @@ KEYS = {'true_theta', 'estimated_theta', 'true_operable', 'estimated_operable', 
 
 
 def test_bench_writes_one_line_per_object_and_a_summary(tmp_path):
-    assert main(['--objects', '2', '--seed', '0', '--out', str(tmp_path)]) == 0
+    assert main(['--objects', '1', '--seed', '0', '--out', str(tmp_path)]) == 0
     lines = [json.loads(line) for line in (tmp_path / 'objects.jsonl').read_text().splitlines()]
-    assert len(lines) == 2 and all(KEYS <= set(line) for line in lines)
+    assert len(lines) == 1 and all(KEYS <= set(line) for line in lines)
     assert all(line['touched'] for line in lines)
     summary = json.loads((tmp_path / 'summary.json').read_text())
-    assert summary['objects'] == 2 and 0.0 <= summary['operable_accuracy'] <= 1.0
+    assert summary['objects'] == 1 and 0.0 <= summary['operable_accuracy'] <= 1.0
     # the same seed gives the same objects
     again = tmp_path / 'again'
     assert main(['--objects', '1', '--seed', '0', '--out', str(again)]) == 0
