@@ -481,11 +481,14 @@ def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
 
 def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
                   objects: list[ObjectSpec]) -> list[list[float]]:
-    """1 to 3 targets in the clutter: half the time in a movable object, never in a fixed one."""
+    """1 to 3 targets in the clutter: half the time in an operable object, never in an inoperable."""
+
+    A target inside a fixed or inoperable object could only be reached by a catastrophic push.
+    """
     lo = np.asarray(cfg.workspace_min_xy) + [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_FRONT_M]
     hi = np.asarray(cfg.workspace_max_xy) - [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_BACK_M]
-    movable = [o for o in objects if not o.fixed]
-    fixed = [o.footprint() for o in objects if o.fixed]
+    movable = [o for o in objects if o.operable()]
+    fixed = [o.footprint() for o in objects if not o.operable()]
     targets: list[list[float]] = []
     for _ in range(cfg.target_count):
         for _ in range(1000):
@@ -499,7 +502,7 @@ def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
                     np.linalg.norm(point - np.asarray(t[:2])) > 0.05 for t in targets):
                 break
         else:
-            raise ScenarioError('could not place the targets away from the fixed objects')
+            raise ScenarioError('could not place the targets away from the inoperable objects')
         targets.append([_r(point[0]), _r(point[1]), _r(cfg.ee_height_m)])
     return targets
 

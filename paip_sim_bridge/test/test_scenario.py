@@ -92,7 +92,7 @@ def test_generated_scenarios_are_buildable(seed, count, fixed, targets, fill):
     for t in s.targets:
         assert t[2] == pytest.approx(0.10)
         for o, poly in zip(s.objects, polys):
-            if o.fixed:
+            if not o.operable():
                 assert not sc.point_in_convex(np.asarray(t[:2]), poly)
 
 
