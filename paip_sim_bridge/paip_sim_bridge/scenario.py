@@ -481,9 +481,9 @@ def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
 
 def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
                   objects: list[ObjectSpec]) -> list[list[float]]:
-    """1 to 3 targets in the clutter: half the time in an operable object, never in an inoperable."""
+    """1 to 3 targets in the clutter: half the time in an operable object.
 
-    A target inside a fixed or inoperable object could only be reached by a catastrophic push.
+    Never in a fixed or inoperable object: only a catastrophic push could reach it.
     """
     lo = np.asarray(cfg.workspace_min_xy) + [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_FRONT_M]
     hi = np.asarray(cfg.workspace_max_xy) - [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_BACK_M]
