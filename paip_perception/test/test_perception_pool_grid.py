@@ -115,6 +115,20 @@ def test_pushed_object_moves_and_gets_estimated():
     assert obj.state == MODELLED
 
 
+def test_contact_chatter_at_the_nyquist_rate_is_averaged_out():
+    """Force alternating +-6 N on successive frames (as the simulated contact did)."""
+    pool = MemoryPool(WS)
+    t = np.arange(960) / 240.0
+    speeds = 0.02 + 0.015 * np.sin(2 * np.pi * t)
+    theta = (120.0, 40.0, 3.0)
+    flip = iter(np.tile([6.0, -6.0], 480))
+    push_frames(pool, 0.29, speeds, force_fn=lambda dx, v: theta[0] * dx + theta[1] * v
+                + theta[2] * np.sign(v) + next(flip))
+    obj = pool.sorted_objects()[0]
+    np.testing.assert_allclose(obj.estimator.theta, theta, rtol=0.10)
+    assert obj.state == MODELLED
+
+
 def test_contact_without_prior_hits_creates_an_estimating_object():
     pool = MemoryPool(WS)
     push_frames(pool, 0.2999, [0.02] * 10)
