@@ -6,7 +6,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 import yaml
-from paip_msgs.msg import ObjectArray, ProximityArray, TactileArray
+from paip_msgs.msg import EpisodeStatus, ObjectArray, ProximityArray, TactileArray
 from paip_msgs.srv import LoadScenario
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -62,6 +62,11 @@ def test_clock_proximity_ground_truth_and_scenario_services(ros_graph, tmp_path)
     gt = truth.wait_for(1, timeout=10.0)[-1]
     assert len(gt.objects) == 1 and gt.objects[0].operable
     np.testing.assert_allclose(gt.objects[0].theta, [300.0, 50.0, 15.0])
+    assert len(gt.objects[0].footprint.points) == 4
+    episode = ros_graph.subscribe(EpisodeStatus, '/paip/sim/episode', LATCHED)
+    status = episode.wait_for(1, timeout=10.0)[-1]
+    assert [(t.x, t.y, t.z) for t in status.targets] == [(0.70, 0.45, 0.10)]
+    assert status.tolerance_m == 0.005 and not status.catastrophic and not status.success
 
     moved = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
                                    LoadScenario.Request(scenario_file=scenario_file(
