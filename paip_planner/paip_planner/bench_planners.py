@@ -139,8 +139,9 @@ def cost_ablation(maps, queries, limit_s, seed, progress) -> str:
     """What free-first + the cost-aware optimiser buy (RRT-Connect + uniform, same queries)."""
     import io
     variants = {'free first + cost-aware optimiser (default)': {},
-                'plain: cost < 1 valid, length-only shortening': {'free_first': False,
-                                                                  'cost_aware': False}}
+                'free first, no optimiser (OMPL reduceVertices only)': {'cost_aware': False},
+                'plain: cost < 1 valid, no free tier, no optimiser': {'free_first': False,
+                                                                      'cost_aware': False}}
     results = {}
     for name, kwargs in variants.items():
         results[name] = run_combination('rrtconnect', 'uniform', maps, queries, limit_s, seed,
@@ -212,7 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     combos = list(itertools.product(args.planner or PLANNERS, args.sampler or SAMPLER_NAMES))
     args.out.mkdir(parents=True, exist_ok=True)
     per_combo = queries.shape[0] * queries.shape[1]
-    total = per_combo * (len(combos) + 2 * args.cost_ablation)
+    total = per_combo * (len(combos) + 3 * args.cost_ablation)
     stats, rows_by_combo = {}, {}
     with tqdm(total=total, desc='bench-planners') as progress, open(
             args.out / 'queries.jsonl', 'w') as out_file:

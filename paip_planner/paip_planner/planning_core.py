@@ -155,7 +155,7 @@ class CostAwareOptimiser:
         self.valid_grid = valid_grid
         self.weight = weight
         self.rng = rng
-        self.patience = 40  # iterations without improvement before giving up
+        self.patience = 25  # iterations without improvement before giving up
 
     def segment_j(self, a: np.ndarray, b: np.ndarray) -> float:
         """J of one segment, inf when it leaves the tier's valid region."""
@@ -174,7 +174,8 @@ class CostAwareOptimiser:
         costs = self.cost[np.minimum(cells[:, 1], h - 1), np.minimum(cells[:, 0], w - 1)]
         return length * (1.0 + self.weight * float(costs.mean()))
 
-    def optimise(self, path: np.ndarray, deadline: float, max_iterations: int = 150) -> np.ndarray:
+    def optimise(self, path: np.ndarray, deadline: float,
+                 max_iterations: int = 100) -> np.ndarray:
         """Improve the path until the deadline; the end points never move."""
         pts = [np.asarray(p, dtype=float) for p in path]
         seg = [self.segment_j(pts[i], pts[i + 1]) for i in range(len(pts) - 1)]
