@@ -218,7 +218,8 @@ class InteractivePlannerNode(Node):
         world_path = (self.frame.to_world(self.last_path) if self.last_path is not None
                       else np.zeros((0, 2)))
         intent = self.intention.update(task, world_path, objects, ee)
-        start = self.frame.to_cells(ee)
+        ee_cells = self.frame.to_cells(ee)
+        start = self._nearest_traversable(ee_cells)
         result = None
         if intent.mode != UNREACHABLE:
             goal = self.frame.to_cells(intent.target)
@@ -227,6 +228,10 @@ class InteractivePlannerNode(Node):
             result = self.planner.plan(start, goal, self.p.time_limit_s)
             if not result.success:
                 intent = MotionIntention.planner_verdict(intent, result.reason)
+            elif not np.array_equal(start, ee_cells):
+                # the end effector is outside the map (arriving at the cabinet) or in a cell
+                # marked inoperable (it is in contact there): first move to the planned start
+                result.path = np.vstack([ee_cells, result.path])
         self.replans += 1
         path, reused = None, False
         if result is not None and result.success:
@@ -248,12 +253,19 @@ class InteractivePlannerNode(Node):
         self._publish(path, result, reused, intent, task, grid_stamp, time.perf_counter() - t0)
 
     def _nearest_traversable(self, goal: np.ndarray) -> np.ndarray:
-        """The object centre, or the centre of the nearest cell below cost 1 (to touch it)."""
+        """The point if it lies in a map cell below cost 1, else the nearest such cell's centre.
+
+        For a perception target: an object's edge to touch it; for the end effector: the way
+        into the map (arriving from outside it, or standing in a cell marked inoperable).
+        """
         cost = self.planner.cost
         h, w = cost.shape
+        inside = 0.0 <= goal[0] < w and 0.0 <= goal[1] < h
         c, r = int(np.clip(goal[0], 0, w - 1)), int(np.clip(goal[1], 0, h - 1))
+        if inside and cost[r, c] < 1.0:
+            return goal
         if cost[r, c] < 1.0:
-            return np.clip(goal, 0.0, np.array([w, h]) - 1e-6)
+            return np.array([c + 0.5, r + 0.5])
         rows, cols = np.nonzero(cost < 1.0)
         if len(rows) == 0:
             return goal

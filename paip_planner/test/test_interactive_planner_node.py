@@ -186,3 +186,28 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     later = plans.wait_for(5, timeout=5.0)[-1]
     assert gg.path_is_clear(grid / 100.0, path_cells(later))
     assert node.returncode is None
+
+
+def test_end_effector_outside_the_map_is_brought_in(ros_graph):
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    ros_graph.start_executable('paip_planner', 'interactive_planner',
+                               params={'use_sim_time': False})
+    for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal'):
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
+    map_pub.publish(cost_map_msg(np.zeros((N, N))))
+    outside = ORIGIN + np.array([50.5, -20.0]) * RES      # in front of the cabinet
+    odom = Odometry()
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(outside[0]), float(outside[1])
+    odom_pub.publish(odom)
+    goal = PointStamped()
+    goal.header.frame_id = 'world'
+    goal.point.x, goal.point.y = float(GOAL_XY[0]), float(GOAL_XY[1])
+    goal_pub.publish(goal)
+    plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) >= 3)[-1]
+    cells = path_cells(plan)
+    assert np.allclose(cells[0], [50.5, -20.0], atol=1e-6)
+    assert np.allclose(cells[1], [50.5, 0.5], atol=1e-6)    # the nearest map cell
+    assert gg.path_is_clear(np.zeros((N, N)), cells[1:])
