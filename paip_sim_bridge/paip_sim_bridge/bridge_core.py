@@ -129,6 +129,7 @@ class SimBridge:
         self.sim_time_s = 0.0
         self.steps = 0
         self.times = StepTimes()
+        self._contacts: list = []
         self._command: np.ndarray | None = None
         self._command_time_s = -np.inf
         self._hold_q: np.ndarray | None = None
@@ -164,6 +165,7 @@ class SimBridge:
                                                    physicsClientId=client)
                 pb.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=client)
         self.arm.reset(self.home)
+        self._contacts = []
         self._command = None
         self._command_time_s = -np.inf
         self._hold_q = self.home.copy()
@@ -257,8 +259,7 @@ class SimBridge:
     def tactile(self) -> TactileReading:
         """Contact readings of every skin unit now (from the last step's contacts)."""
         start = time.perf_counter()
-        contacts = getattr(self, '_contacts', None)
-        reading = self.skin.tactile(self.client, self.arm.body, self._frames(), contacts)
+        reading = self.skin.tactile(self.client, self.arm.body, self._frames(), self._contacts)
         self.times.tactile = time.perf_counter() - start
         return reading
 

@@ -185,12 +185,21 @@ class SimBridgeNode(Node):
         p = self.p
         try:
             if p.scenario_file:
-                return scenario.load(p.scenario_file)
+                return self._check_workspace(scenario.load(p.scenario_file))
             return scenario.generate(self._generator(
                 p.seed, p.object_count, p.fixed_probability, p.target_count, p.shapes,
                 p.fill_ratio))
         except scenario.ScenarioError as error:
             raise ParameterError(f'scenario refused: {error}') from None
+
+    def _check_workspace(self, loaded: scenario.Scenario) -> scenario.Scenario:
+        """Refuse a scenario made for another workspace than this cabinet's."""
+        mine = (list(self.p.workspace_min_xy), list(self.p.workspace_max_xy))
+        theirs = (list(loaded.workspace_min_xy), list(loaded.workspace_max_xy))
+        if not np.allclose(np.array(mine, dtype=float), np.array(theirs, dtype=float)):
+            raise scenario.ScenarioError(
+                f'scenario workspace {theirs} differs from the bridge workspace {mine}')
+        return loaded
 
     def _qos(self) -> None:
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -298,7 +307,7 @@ class SimBridgeNode(Node):
         p = self.p
         try:
             if request.scenario_file:
-                new = scenario.load(request.scenario_file)
+                new = self._check_workspace(scenario.load(request.scenario_file))
             else:
                 new = scenario.generate(self._generator(
                     int(request.seed), int(request.object_count or p.object_count),
