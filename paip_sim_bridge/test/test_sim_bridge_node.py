@@ -101,6 +101,12 @@ def test_clock_proximity_ground_truth_and_scenario_services(ros_graph, tmp_path)
     bad = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
                                  LoadScenario.Request(scenario_file=str(tmp_path / 'none.yaml')))
     assert not bad.success and 'cannot read' in bad.message
+    other = tmp_path / 'other_workspace.yaml'
+    other.write_text(yaml.safe_dump({'workspace_min_xy': [0.0, 0.0], 'workspace_max_xy': [1, 1],
+                                     'targets': [[0.5, 0.5, 0.1]]}))
+    refused = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
+                                     LoadScenario.Request(scenario_file=str(other)))
+    assert not refused.success and 'workspace' in refused.message
 
 
 class PushController(Node):
