@@ -221,3 +221,29 @@ def test_an_arm_push_measures_the_drawn_theta(make_bridge):
     assert fit[0] == pytest.approx(k, rel=0.15)
     assert fit[1] == pytest.approx(c, rel=0.3)
     assert fit[2] == pytest.approx(f, rel=0.25)  # the wrist presses down a little: more friction
+
+
+def test_home_keepout_covers_the_arm_at_home():
+    """Generated objects keep out of HOME_KEEPOUT: it must contain the arm's real shadow."""
+    from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, Arm
+    from paip_sim_bridge.scenario import HOME_KEEPOUT, MAX_HEIGHT_M, point_in_convex
+
+    client = pb.connect(pb.DIRECT)
+    try:
+        arm = Arm(client)
+        arm.reset(HOME_JOINT_POSITIONS)
+        half = [0.004, 0.004, MAX_HEIGHT_M / 2.0]
+        column = pb.createMultiBody(0.0, pb.createCollisionShape(
+            pb.GEOM_BOX, halfExtents=half, physicsClientId=client), physicsClientId=client)
+        keepout = np.asarray(HOME_KEEPOUT)
+        touched = 0
+        for x in np.arange(0.30, 0.85, 0.01):
+            for y in np.arange(0.0, 0.40, 0.01):
+                pb.resetBasePositionAndOrientation(column, [x, y, half[2]], [0, 0, 0, 1],
+                                                   physicsClientId=client)
+                if pb.getClosestPoints(arm.body, column, 0.0, physicsClientId=client):
+                    touched += 1
+                    assert point_in_convex(np.array([x, y]), keepout), (x, y)
+        assert touched > 100
+    finally:
+        pb.disconnect(client)
