@@ -11,10 +11,11 @@ touches an inoperable cell.
 
 Why the sampled motion check cannot clip a corner here: a state is valid only when the square of
 half-width 0.25 cell around it touches no blocked cell (precomputed on a 4x finer grid, so the
-Python validity callback is one list lookup returning a Python bool), and OMPL's discrete motion
-validator checks states at most 0.49 cell apart, so every point of a checked motion lies within
-0.25 cell of a checked state. Narrow passages lose 0.25 cell on each side (a one-cell corridor
-keeps a 0.5-cell band), which is the price of exactness without a C++ checker.
+Python validity callback is one bytearray lookup and compare giving a Python bool; a bytearray
+because numpy fills it in 0.1 ms where a list of bools takes 3 ms per map), and OMPL's discrete
+motion validator checks states at most 0.49 cell apart, so every point of a checked motion lies
+within 0.25 cell of a checked state. Narrow passages lose 0.25 cell on each side (a one-cell
+corridor keeps a 0.5-cell band), which is the price of exactness without a C++ checker.
 """
 from __future__ import annotations
 
@@ -107,7 +108,7 @@ class GridSpace:
         bounds.setHigh(1, float(h))
         self.space.setBounds(bounds)
         self.si = ob.SpaceInformation(self.space)
-        self.valid: list[bool] = [False] * ((SUBDIV * h + 1) * (SUBDIV * w + 1))
+        self.valid = bytearray((SUBDIV * h + 1) * (SUBDIV * w + 1))  # 1 = valid
         self.valid_grid = np.zeros((SUBDIV * h + 1, SUBDIV * w + 1), dtype=bool)
         self.checker = self._make_checker()
         self.si.setStateValidityChecker(self.checker)
@@ -120,13 +121,13 @@ class GridSpace:
         valid, stride, scale = self.valid, SUBDIV * self.shape[1] + 1, float(SUBDIV)
 
         def is_valid(state, valid=valid, stride=stride, scale=scale) -> bool:
-            return valid[int(state[1] * scale) * stride + int(state[0] * scale)]
+            return valid[int(state[1] * scale) * stride + int(state[0] * scale)] == 1
         return is_valid
 
     def set_traversable(self, traversable: np.ndarray) -> None:
-        """Replace the validity table in place (the checker closure keeps the same list)."""
+        """Replace the validity table in place (the checker closure keeps the same buffer)."""
         self.valid_grid = conservative_validity(traversable)
-        self.valid[:] = self.valid_grid.ravel().tolist()
+        self.valid[:] = self.valid_grid.astype(np.uint8).tobytes()
 
     def point_valid(self, p: np.ndarray) -> bool:
         """The checker's answer for a point given as numpy."""
