@@ -15,15 +15,17 @@ import argparse
 import json
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm import tqdm
 
-from paip_mapping.cost_model import build_cost_map
+from paip_mapping.cost_model import PoolObject, build_cost_map
 from paip_mapping.inference import Predictor, default_weights, load_model
 from paip_mapping.map_generator import STREAM_EVAL, map_rng, random_sample
+from paip_mapping.synthetic import DEFAULT_GEOMETRY
 
 
 def _stats(times_ms: list[float] | np.ndarray) -> dict[str, float]:
@@ -43,27 +45,43 @@ def _time(call, runs: int, desc: str) -> dict[str, float]:
     return _stats(times)
 
 
-def observation(seed: int = 0) -> np.ndarray:
-    """A realistic observed grid (-1 unseen, 100 seen surface, 0 seen free in front)."""
+def observation(seed: int = 0) -> tuple[np.ndarray, list[PoolObject]]:
+    """A realistic observed grid and memory pool.
+
+    Grid: -1 unseen, 100 seen surface, 0 seen free in front. Pool: footprints are the bounding
+    boxes of each object's seen cells (what the pool knows).
+    """
     sample = random_sample(map_rng(seed, STREAM_EVAL))
     grid = np.full(sample.observed.shape, -1, dtype=np.int8)
     grid[:10] = 0
     grid[sample.observed > 0] = 100
-    return grid
+    g = DEFAULT_GEOMETRY
+    pool = []
+    for k in range(1, int(sample.labels.max()) + 1):
+        rows, cols = np.nonzero((sample.labels == k) & (sample.observed > 0))
+        if rows.size == 0:
+            continue
+        corners = np.array([[cols.min(), rows.min()], [cols.max() + 1, rows.min()],
+                            [cols.max() + 1, rows.max() + 1], [cols.min(), rows.max() + 1]])
+        xy = corners * g.resolution + [g.origin_x, g.origin_y]
+        pool.append(PoolObject(k, xy, np.array([40.0 * k, 20.0, 1.0]), 2, k % 5 != 0))
+    return grid, pool
 
 
 def bench_inference(runs: int) -> dict[str, dict]:
     """Variants of 8-32 inference at 100 x 100 on one thread."""
     torch.set_num_threads(1)
     model = load_model(default_weights('8-32'))
-    grid = observation()
+    grid, _ = observation()
     x = torch.from_numpy((grid == 100).astype(np.float32))[None, None]
     out: dict[str, dict] = {}
     with torch.no_grad():
         out['eager_no_grad'] = _time(lambda: model(x), runs, 'eager')
     with torch.inference_mode():
         out['eager_inference_mode'] = _time(lambda: model(x), runs, 'inference_mode')
-        frozen = torch.jit.freeze(torch.jit.trace(model, x, check_trace=False))
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')  # tracer and jit deprecation warnings
+            frozen = torch.jit.freeze(torch.jit.trace(model, x, check_trace=False))
         out['traced_frozen'] = _time(lambda: frozen(x), runs, 'frozen')
     predictor = Predictor(model, threads=1)
     out['predictor_frozen_channels_last'] = _time(lambda: predictor.predict(grid), runs,
@@ -72,14 +90,10 @@ def bench_inference(runs: int) -> dict[str, dict]:
 
 
 def bench_cost_model(runs: int) -> dict[str, float]:
-    """build_cost_map on a prediction of the shipped weights, with no pool objects.
-
-    The worst case: every occupied cell is unmodelled and the growth runs to its limit.
-    """
-    from paip_mapping.synthetic import DEFAULT_GEOMETRY
-    grid = observation()
+    """build_cost_map on a prediction of the shipped weights, with the observation's pool."""
+    grid, pool = observation()
     predicted = Predictor(load_model(default_weights('8-32'))).predict(grid)
-    return _time(lambda: build_cost_map(grid, predicted, [], DEFAULT_GEOMETRY), runs,
+    return _time(lambda: build_cost_map(grid, predicted, pool, DEFAULT_GEOMETRY), runs,
                  'cost model')
 
 
@@ -91,6 +105,7 @@ def bench_graph(seconds: float, grid_rate_hz: float) -> dict[str, float]:
 
     from paip_mapping.cost_map_node import LATCHED
     from paip_mapping.synthetic import box_object, grid_msg, object_array
+
     from paip_msgs.msg import ObjectArray
 
     with reserve_domain_id() as domain, tempfile.TemporaryDirectory() as logs:
@@ -102,7 +117,7 @@ def bench_graph(seconds: float, grid_rate_hz: float) -> dict[str, float]:
             maps = graph.subscribe(OccupancyGrid, '/paip/cost_map', LATCHED)
             graph.wait_for_subscribers('/paip/observed_grid', timeout=60.0)
             pool.publish(object_array([box_object(1, (0.4, 0.2), (0.45, 0.25), (50, 50, 2))]))
-            msg = grid_msg(observation())
+            msg = grid_msg(observation()[0])
             grids.publish(msg)
             maps.wait_for(count=1, timeout=30.0)
             arrivals: list[float] = []

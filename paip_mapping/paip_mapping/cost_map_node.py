@@ -28,6 +28,7 @@ LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 THROTTLE_S = 2.0
+KEEPING = '; keeping the last good cost map'
 
 PARAMS = (
     ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace corner (x, y) in world, m: the '
@@ -124,28 +125,29 @@ class CostMapNode(Node):
             f'cost_map: {self.geometry.width}x{self.geometry.height} grid, weights {weights} '
             f'({self.predictor.parameters} parameters)')
 
-    def refuse(self, reason: str) -> None:
-        """Throttled error; nothing changes (the last good cost map stays)."""
-        self.get_logger().error(f'observed grid refused: {reason}; keeping the last good cost '
-                                'map', throttle_duration_sec=THROTTLE_S)
-
     def check_grid(self, msg: OccupancyGrid) -> np.ndarray | None:
-        """The grid as (height, width) int8, or None (and a throttled error) when refused."""
-        info, g = msg.info, self.geometry
+        """The grid as (height, width) int8, or None (and a throttled error) when refused.
+
+        Each kind of refusal logs from its own line, so each is throttled on its own.
+        """
+        info, g, log = msg.info, self.geometry, self.get_logger()
         got = GridGeometry(info.origin.position.x, info.origin.position.y, info.resolution,
                            info.width, info.height)
         if not g.agrees_with(got, self.tolerance_m):
-            self.refuse(f'geometry {info.width}x{info.height} res {info.resolution:.6f} origin '
-                        f'({got.origin_x:.4f}, {got.origin_y:.4f}) but parameters say '
-                        f'{g.width}x{g.height} res {g.resolution:.6f} origin '
-                        f'({g.origin_x:.4f}, {g.origin_y:.4f})')
+            log.error(f'observed grid refused: geometry {info.width}x{info.height} res '
+                      f'{info.resolution:.6f} origin ({got.origin_x:.4f}, {got.origin_y:.4f}), '
+                      f'parameters say {g.width}x{g.height} res {g.resolution:.6f} origin '
+                      f'({g.origin_x:.4f}, {g.origin_y:.4f}){KEEPING}',
+                      throttle_duration_sec=THROTTLE_S)
             return None
         data = np.frombuffer(msg.data, dtype=np.int8) if len(msg.data) else np.empty(0, np.int8)
         if data.size != g.width * g.height:
-            self.refuse(f'{data.size} cells for a {g.width}x{g.height} grid')
+            log.error(f'observed grid refused: {data.size} cells for a {g.width}x{g.height} '
+                      f'grid{KEEPING}', throttle_duration_sec=THROTTLE_S)
             return None
         if data.size and (data.min() < -1 or data.max() > 100):
-            self.refuse(f'values outside -1..100 (min {data.min()}, max {data.max()})')
+            log.error(f'observed grid refused: values outside -1..100 (min {data.min()}, max '
+                      f'{data.max()}){KEEPING}', throttle_duration_sec=THROTTLE_S)
             return None
         return data.reshape(g.height, g.width).copy()
 

@@ -1,4 +1,6 @@
 """The installed `cost_map` node in a real graph: expected cells, and refusal of bad grids."""
+import time
+
 import numpy as np
 import pytest
 from nav_msgs.msg import OccupancyGrid
@@ -68,26 +70,39 @@ def test_node_publishes_the_expected_cost_map(ros_graph):
     assert has_expected_cells(msg)
 
 
-@pytest.mark.parametrize('bad', ['size', 'values', 'resolution'])
-def test_a_bad_grid_is_refused_and_the_last_good_map_stays(ros_graph, bad):
+_LAST_RESEND = {}
+
+
+def resent(publisher, msg, every_s=0.25):
+    """Publish msg again if every_s has passed since the last resend; always True."""
+    now = time.monotonic()
+    if now - _LAST_RESEND.get(id(msg), 0.0) >= every_s:
+        publisher.publish(msg)
+        _LAST_RESEND[id(msg)] = now
+    return True
+
+
+def test_bad_grids_are_refused_and_the_last_good_map_stays(ros_graph):
     grids, pool, maps = start(ros_graph)
     grid, objects = scene()
     pool.publish(objects)
     grids.publish(grid_msg(grid))
     good = maps.wait_for(count=1, timeout=30.0, predicate=has_expected_cells)[-1]
-    if bad == 'size':
-        wrong = grid_msg(np.zeros((50, 50), np.int8))
-        wrong.info.resolution = float(G.resolution)
-    elif bad == 'values':
-        wrong = grid_msg(np.where(grid == 100, 120, 0).astype(np.int8))
-    else:
-        wrong = grid_msg(np.zeros_like(grid))
-        wrong.info.resolution = 0.01
-    grids.publish(wrong)
+    too_small = grid_msg(np.zeros((50, 50), np.int8))
+    too_small.info.width = too_small.info.height = 50
+    coarse = grid_msg(np.zeros_like(grid))
+    coarse.info.resolution = 0.01
+    short = grid_msg(np.zeros_like(grid))
+    short.data = short.data[:-1]
+    out_of_range = grid_msg(np.where(grid == 100, 120, 0).astype(np.int8))
     node = ros_graph._processes[0]
-    ros_graph.wait_until(lambda: 'observed grid refused' in node.output(), 30.0,
-                         'the refusal in the node log')
-    maps.clear()
-    later = maps.wait_for(count=3, timeout=30.0)     # the timer keeps publishing
-    assert all(bytes(m.data) == bytes(good.data) for m in later)
+    for bad, says in ((too_small, 'geometry 50x50'), (coarse, 'res 0.010000'),
+                      (short, '9999 cells'), (out_of_range, 'values outside -1..100')):
+        # refusals of one kind are throttled (2 s): resend until this one is logged
+        ros_graph.wait_until(lambda bad=bad, says=says: resent(grids, bad)
+                             and says in node.output(), 30.0,
+                             f'the refusal "{says}" in the node log')
+        maps.clear()
+        later = maps.wait_for(count=2, timeout=30.0)  # the timer keeps publishing
+        assert all(bytes(m.data) == bytes(good.data) for m in later)
     assert node.returncode is None

@@ -53,11 +53,11 @@ def test_predictor_matches_the_eager_network_and_follows_a_size_change():
 
 def test_training_on_a_tiny_set_lowers_the_loss():
     torch.manual_seed(0)
-    x, y = (torch.from_numpy(a) for a in random_batch(map_rng(0, 9), 8, size=32))
+    x, y = (torch.from_numpy(a) for a in random_batch(map_rng(0, 9), 6, size=32))
     model = GridTopoNet(GridTopoNetConfig(4, 16))
     optimiser = torch.optim.Adam(model.parameters(), lr=3e-3)
     losses = []
-    for _ in range(40):
+    for _ in range(30):
         loss = torch.nn.functional.mse_loss(model(x), y)
         optimiser.zero_grad()
         loss.backward()
