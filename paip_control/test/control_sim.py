@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 import pybullet as p
-
 from paip_control.kinematics import resolve_urdf
 
 BASE_XYZ = (0.575, -0.03, 0.25)

@@ -2,10 +2,12 @@
 import numpy as np
 import pytest
 from control_sim import BASE_XYZ, HOME, ArmSim
-
 from paip_control.controller import ControllerConfig, ImpedanceController, order_joint_state
 from paip_control.impedance import (
-    ImpedanceGains, down_rotation, rotation_error, yaw_of_down_rotation,
+    ImpedanceGains,
+    down_rotation,
+    rotation_error,
+    yaw_of_down_rotation,
 )
 from paip_control.kinematics import ArmModel
 from paip_control.path_follower import PathFollower, project_onto_polyline

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from control_sim import BASE_XYZ, HOME
 from diagnostic_msgs.msg import DiagnosticArray
+from paip_control.kinematics import ArmModel
+from ros_helpers import publish_until
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
-
-from paip_control.kinematics import ArmModel
 
 NAMES = [f'lbr_iiwa_joint_{i}' for i in range(1, 8)]
 pytestmark = pytest.mark.integration
@@ -38,7 +38,8 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
     ros_graph.wait_for_subscribers('/joint_states', timeout=30.0)
     ros_graph.wait_for_publishers('/paip/effort_command', timeout=30.0)
 
-    pub.publish(joint_state(1.0))
+    # Again until answered; the repeats carry the same stamp, which the node refuses.
+    publish_until(ros_graph, pub, joint_state(1.0), lambda: bool(commands.messages))
     first = commands.wait_for(1, timeout=15.0)[0]
     model = ArmModel(base_xyz=BASE_XYZ)
     try:
