@@ -12,6 +12,7 @@ component labels, once per map) is reported apart.
 from __future__ import annotations
 
 import argparse
+import gc
 import itertools
 import json
 import pathlib
@@ -88,13 +89,15 @@ def run_combination(planner_name: str, sampler_name: str, maps, queries, limit_s
     """Run every query of one combination; one JSON line per query, flushed as it goes."""
     from paip_planner import grid_geometry as gg
     planner = make_planner(planner_name, sampler_name, seed, **kwargs)
+    gc.collect()
+    gc.freeze()  # what earlier combinations left (rows, paths) no longer slows a GC pass
     rows = []
     for m, (grid, qs) in enumerate(zip(maps, queries)):
         t = time.perf_counter()
         planner.set_map(grid)
         setup_s = time.perf_counter() - t
-        for q, (sc, sr, gc, gr) in enumerate(qs.tolist()):
-            start, goal = np.array([sc + 0.5, sr + 0.5]), np.array([gc + 0.5, gr + 0.5])
+        for q, (sc, sr, gcol, grow) in enumerate(qs.tolist()):
+            start, goal = np.array([sc + 0.5, sr + 0.5]), np.array([gcol + 0.5, grow + 0.5])
             t, cpu = time.perf_counter(), time.process_time()
             result = planner.plan(start, goal, limit_s)
             time_s = time.perf_counter() - t
@@ -156,7 +159,7 @@ def cost_ablation(maps, queries, limit_s, seed, progress) -> str:
         length = np.mean([rows[i]['length_cells'] for i in both])
         lines.append(f'| {name} | {s["success"]:.1f} | {cost:.3f} | {length:.2f} | '
                      f'{s["median_ms"]:.2f} | {s["p99_ms"]:.2f} |')
-    lines.append(f'\nCosts and lengths over the {len(both)} queries both variants solved. '
+    lines.append(f'\nCosts and lengths over the {len(both)} queries all variants solved. '
                  'Operational cost = integral of cell cost along the path (cells).')
     return '\n'.join(lines)
 

@@ -91,21 +91,24 @@ class StaticSampler(Sampler):
     """
 
     name = 'static'
-    _points: np.ndarray | None = None
+    _scaled: dict[tuple[int, int], list[tuple[float, float]]] = {}
 
     def prepare(self, cost: np.ndarray, start: np.ndarray, goal: np.ndarray) -> None:
-        """Restart the fixed point set, scaled to this map."""
+        """Restart the fixed point set, scaled to this map (built once per map size)."""
         super().prepare(cost, start, goal)
-        if StaticSampler._points is None:
-            StaticSampler._points = np.stack([halton(4096, 2), halton(4096, 3)], axis=1)
         h, w = cost.shape
-        self._static = (StaticSampler._points * (w, h)).tolist()[::-1]
+        if (h, w) not in StaticSampler._scaled:
+            unit = np.stack([halton(4096, 2), halton(4096, 3)], axis=1)
+            StaticSampler._scaled[(h, w)] = [tuple(p) for p in (unit * (w, h)).tolist()]
+        self._static = StaticSampler._scaled[(h, w)]
+        self._next = 0
 
     def sample(self) -> tuple[float, float]:
         """The next fixed point (uniform once all 4096 are used)."""
-        if not self._static:
+        if self._next >= len(self._static):
             return super().sample()
-        return tuple(self._static.pop())
+        self._next += 1
+        return self._static[self._next - 1]
 
 
 class LearnedSampler(Sampler):
