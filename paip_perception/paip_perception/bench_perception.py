@@ -27,6 +27,7 @@ import numpy as np
 
 from paip_perception.estimator import EstimatorConfig
 from paip_perception.frames import EeState
+from paip_perception.interaction import InteractionConfig
 from paip_perception.input_checks import check_proximity, check_tactile
 from paip_perception.perception_core import PerceptionCore
 from paip_perception.workspace import Workspace
@@ -234,6 +235,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='skin force noise std, N (default 0.2)')
     ap.add_argument('--trace-conf', type=float, default=EstimatorConfig.trace_conf,
                     help='T_conf (default %(default)s)')
+    ap.add_argument('--direction-mode', default='onset', choices=('onset', 'current'),
+                    help='push direction of the pairs: fixed at contact onset, or the current'
+                    ' contact normal (default %(default)s)')
     ap.add_argument('--stall-force-n', type=float, default=EstimatorConfig.stall_force_n,
                     help='stall bound constant, N (default %(default)s)')
     args = ap.parse_args(argv)
@@ -247,7 +251,8 @@ def main(argv: list[str] | None = None) -> int:
     workspace = Workspace()
     est_cfg = EstimatorConfig(force_noise_std_n=max(args.force_noise_n, 0.05),
                               trace_conf=args.trace_conf, stall_force_n=args.stall_force_n)
-    core = PerceptionCore(workspace, estimator_config=est_cfg)
+    core = PerceptionCore(workspace, estimator_config=est_cfg,
+                          interaction_config=InteractionConfig(direction_mode=args.direction_mode))
     sim = SimBridge(BridgeConfig(tactile_noise_n=args.force_noise_n, noise_seed=args.seed),
                     Scenario(targets=[[0.575, 0.5, 0.1]]))
     lines = []
@@ -265,6 +270,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = summary_of(lines, time.perf_counter() - start)
     summary.update(seed=args.seed, fixed_probability=args.fixed_probability,
                    force_noise_n=args.force_noise_n, trace_conf=args.trace_conf,
+                   direction_mode=args.direction_mode,
                    stall_force_n=args.stall_force_n)
     with open(args.out / 'summary.json', 'w') as f:
         json.dump(summary, f, indent=2)

@@ -113,14 +113,22 @@ class ThetaEstimator:
 
     @property
     def inoperable(self) -> bool:
-        """Stalled against the capability bound, or theta confidently at its limit."""
+        """Stalled against the capability bound, or the estimate at its limit.
+
+        The estimate counts once min_samples pairs back it (the first pairs of a push swing
+        widely), or at once when even its lower confidence bound reaches the limit. Why not
+        wait for convergence: an object that needs more than the arm may give is exactly the
+        one that cannot be pushed long enough to converge, and taking it for operable is the
+        costly mistake (the planner pushes it); in the benchmark, waiting for convergence
+        missed a cylinder with f = 22 N estimated at 22.4 N.
+        """
         if self.stalled:
             return True
         if not reaches_limit(self.theta, self.theta_max):
             return False
         std = np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
         lower = self.theta - self.config.confidence_z * std
-        return self.converged or bool(np.any(lower >= self.theta_max))
+        return self.samples >= self.config.min_samples or bool(np.any(lower >= self.theta_max))
 
     @property
     def modelled(self) -> bool:

@@ -55,6 +55,7 @@ class InteractionConfig:
     min_horizontal_normal: float = 0.3
     min_speed_for_direction_m_s: float = 0.005
     velocity_source: str = 'contact'
+    direction_mode: str = 'onset'
     block_samples: int = 8
     velocity_window_samples: int = 24
 
@@ -80,6 +81,7 @@ class _Track:
     in_contact: bool = False
     since_onset: int = 0
     last_dx_m: float | None = None
+    last_point: np.ndarray | None = None
     window: deque = field(default_factory=deque)
     since_block: int = 0
 
@@ -108,6 +110,7 @@ class InteractionTracker:
         if track is not None:
             track.in_contact = False
             track.last_dx_m = None
+            track.last_point = None
             track.window.clear()
             track.since_block = 0
 
@@ -122,12 +125,12 @@ class InteractionTracker:
         return bool(track and track.in_contact)
 
     def step(self, object_id: int, contacts: list[ContactReading], ee: EeState,
-             stamp_s: float) -> tuple[InteractionPair | None, float]:
+             stamp_s: float) -> tuple[InteractionPair | None, np.ndarray]:
         """Fold one frame's contacts on one object into a pair.
 
-        Returns the pair (None during the onset transient or without a push direction) and
-        the contact displacement increment along n since the previous frame (m), which the
-        pool uses to move the object.
+        Returns the pair (None while a block fills, during the onset transient or without a
+        push direction) and the contact's displacement along n since the previous frame, as a
+        world vector (m), which the pool uses to move the object.
         """
         track = self._tracks.setdefault(object_id, _Track())
         forces = np.array([c.force_n for c in contacts])
@@ -138,15 +141,22 @@ class InteractionTracker:
         if not track.in_contact:
             direction = self._onset_direction(normal, ee)
             if direction is None:
-                return None, 0.0
+                return None, np.zeros(2)
             self._start_episode(track, point, direction)
         n = track.direction
+        if self.config.direction_mode == 'current':
+            current = -normal[:2]
+            norm = float(np.linalg.norm(current))
+            if norm >= self.config.min_horizontal_normal:
+                n = current / norm
         dx = float((point[:2] - track.ref_point[:2]) @ n)
-        step_m = 0.0 if track.last_dx_m is None else dx - track.last_dx_m
+        step = (np.zeros(2) if track.last_point is None
+                else float((point[:2] - track.last_point) @ n) * n)
+        track.last_point = point[:2].copy()
         track.last_dx_m = dx
         track.since_onset += 1
         if track.since_onset <= self.config.onset_skip_samples:
-            return None, step_m
+            return None, step
         normals = np.array([c.normal for c in contacts])
         force = float((forces * (-(normals[:, :2] @ n))).sum())
         velocity = np.nan
@@ -157,10 +167,10 @@ class InteractionTracker:
         elif self.config.velocity_source == 'kinematics':
             v = (weights[:, None] * np.array([c.velocity for c in contacts])).sum(axis=0)
             velocity = float(v[:2] @ n)
-        return self._block(track, stamp_s, dx, velocity, force, point[:2]), step_m
+        return self._block(track, stamp_s, dx, velocity, force, point[:2], n), step
 
     def _block(self, track: _Track, stamp_s: float, dx: float, velocity: float, force: float,
-               contact_xy: np.ndarray) -> InteractionPair | None:
+               contact_xy: np.ndarray, n: np.ndarray) -> InteractionPair | None:
         """Collect a frame; every block_samples frames, the pair of the centred block.
 
         The block sits in the middle of the velocity window, so the pair lags by half a window;
@@ -170,7 +180,7 @@ class InteractionTracker:
         span = block
         if self.config.velocity_source == 'contact':
             span = max(block, self.config.velocity_window_samples)
-        track.window.append((stamp_s, dx, velocity, force, contact_xy.copy()))
+        track.window.append((stamp_s, dx, velocity, force, contact_xy.copy(), n.copy()))
         if len(track.window) > span:
             track.window.popleft()
         track.since_block += 1
@@ -181,19 +191,25 @@ class InteractionTracker:
         lo = (span - block) // 2
         centre = rows[lo:lo + block]
         t_c = np.array([r[0] for r in centre])
+        n_c = np.mean([r[5] for r in centre], axis=0)
+        n_c /= max(float(np.linalg.norm(n_c)), 1e-12)
         if self.config.velocity_source == 'contact':
             t = np.array([r[0] for r in rows])
-            x = np.array([r[1] for r in rows])
             tc = t - t.mean()
             denom = float(tc @ tc)
             if denom <= 0.0:
                 return None
-            dx_dot = float(tc @ (x - x.mean())) / denom
+            if self.config.direction_mode == 'current':
+                xy = np.array([r[4] for r in rows])
+                dx_dot = float((tc @ (xy - xy.mean(axis=0))) @ n_c) / denom
+            else:
+                x = np.array([r[1] for r in rows])
+                dx_dot = float(tc @ (x - x.mean())) / denom
         else:
             dx_dot = float(np.mean([r[2] for r in centre]))
         return InteractionPair(float(t_c.mean()), float(np.mean([r[1] for r in centre])),
-                               dx_dot, float(np.mean([r[3] for r in centre])),
-                               track.direction.copy(), np.mean([r[4] for r in centre], axis=0))
+                               dx_dot, float(np.mean([r[3] for r in centre])), n_c,
+                               np.mean([r[4] for r in centre], axis=0))
 
     def _onset_direction(self, normal: np.ndarray, ee: EeState) -> np.ndarray | None:
         """Push direction at onset: -normal in the shelf plane, else the EE velocity."""
@@ -216,5 +232,6 @@ class InteractionTracker:
         track.in_contact = True
         track.since_onset = 0
         track.last_dx_m = None
+        track.last_point = None
         track.window.clear()
         track.since_block = 0

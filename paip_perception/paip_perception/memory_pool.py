@@ -227,10 +227,8 @@ class MemoryPool:
             obj.touched = True
             obj.contact_count += 1
             obj.last_seen_s = frame.stamp_s
-            pair, step_m = self.tracker.step(oid, contacts, ee, frame.stamp_s)
-            direction = self.tracker.direction(oid)
-            if step_m != 0.0 and direction is not None:
-                shift = step_m * direction
+            pair, shift = self.tracker.step(oid, contacts, ee, frame.stamp_s)
+            if shift.any():
                 obj.points = obj.points + shift
                 obj.displacement = obj.displacement + shift
             if pair is None:
