@@ -23,6 +23,7 @@
     reuse_angle_deg: 30.0
     onset_skip_samples: 2
     velocity_source: 'contact'
+    direction_mode: 'onset'
     block_samples: 8
     velocity_window_samples: 24
     robot_base_xyz: [0.575, -0.03, 0.25]

@@ -68,6 +68,9 @@ PARAMS = [
               'dx_dot from: the contact track (slope of dx), the arm kinematics J(q_c) q_dot'
               ' (needs /joint_states) or the EE twist.', choices=('contact', 'kinematics',
                                                                   'ee_twist')),
+    ParamSpec('direction_mode', 'onset',
+              'Push direction n of the pairs: fixed at contact onset, or the current contact'
+              ' normal (better on boxes, worse on round objects).', choices=('onset', 'current')),
     ParamSpec('block_samples', 8, 'Frames averaged into one interaction pair (even: cancels'
               ' contact chatter).', 1, 1000),
     ParamSpec('velocity_window_samples', 24, 'Frames of the centred dx_dot line fit.', 2, 10000),
@@ -128,7 +131,8 @@ class TactileEstimatorNode(Node):
                             p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
                             p.min_samples, p.stall_force_n, p.stall_samples, p.confidence_z),
             InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples,
-                              velocity_source=p.velocity_source, block_samples=p.block_samples,
+                              velocity_source=p.velocity_source,
+                              direction_mode=p.direction_mode, block_samples=p.block_samples,
                               velocity_window_samples=p.velocity_window_samples),
             unmodelled_prior_cost=p.unmodelled_prior_cost, kinematics=kinematics)
         self.stamp_guards = {name: StampGuard(p.restart_jump_s)
