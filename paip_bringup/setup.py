@@ -29,6 +29,8 @@ setup(
             'run_graph = paip_bringup.run_graph:main',
             'demo = paip_bringup.demo:main',
             'experiment = paip_bringup.experiments:main',
+            'baseline_planner = paip_bringup.baselines.baseline_planner_node:main',
+            'bench_baselines = paip_bringup.baselines.bench_baselines:main',
         ],
     },
 )

@@ -27,3 +27,53 @@ episode_supervisor:
 interactive_planner:
   ros__parameters:
     t_conf: 100.0  # the loop's one T_conf: the same as tactile_estimator's trace_conf
+
+# The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
+# `--planner model|simulation` (the runner sets `method`).
+baseline_planner:
+  ros__parameters:
+    method: model                 # model (potential field, no pushing) | simulation (rollouts)
+    ee_height_m: 0.10             # z of the published plan, m above the shelf
+    workspace_min_xy: [0.30, 0.05]
+    workspace_max_xy: [0.85, 0.60]
+    grid_size: 100
+    goal_tolerance_m: 0.01        # Reach success distance when the goal gives 0
+    reach_timeout_s: 120.0        # sim seconds before a Reach goal is aborted
+    give_up_after_s: 20.0         # sim seconds of failed replans before UNREACHABLE (0: never)
+    seed: 0
+    apf:                          # model-based planner (paper ref. [37])
+      replan_rate_hz: 10.0        # sim-time replans per second (one plan takes ~5-20 ms)
+      attractive_gain: 1.0        # k_att, per cell^2
+      quadratic_radius_m: 0.055   # quadratic attraction within, conic beyond
+      repulsive_gain: 200.0       # k_rep
+      influence_distance_m: 0.033 # rho0
+      goal_tolerance_m: 0.008     # descent success radius
+      unknown_is_obstacle: false  # unknown (-1) cells as objects
+      border_is_obstacle: true    # the cabinet walls repel
+      shortcut: true              # string-pull the descent path where it stays clear
+      shortcut_clearance_m: 0.0055
+      follow_partial_path: true   # publish the descent into a local minimum (classical APF)
+    sim:                          # simulation-based planner (paper ref. [13])
+      replan_rate_hz: 1.0         # sim-time replans per second (one plan takes ~0.1-1.5 s)
+      candidate_count: 8          # straight line + random B-splines (+ the last chosen path)
+      via_count: 2
+      lateral_spread_m: 0.1
+      path_spacing_m: 0.01
+      push_weight: 5.0            # J = length + w * sum of pushed distances
+      time_budget_s: 1.5          # wall time after which no more candidates start
+      fail_if_goal_occupied: true # the paper: both baselines fail when the goal is occupied
+      reuse_last_path: true
+      time_step_s: 0.016666666666666666
+      solver_iterations: 10
+      probe_radius_m: 0.03
+      probe_speed_m_s: 0.05       # as paip_control moves the arm
+      probe_max_force_n: 40.0
+      force_limit_n: 15.0         # paip_control's contact force limit
+      inoperable_contact_n: 0.5
+      max_tracking_error_m: 0.03
+      grace_distance_m: 0.03
+      settle_time_s: 0.5
+      rollout_goal_tolerance_m: 0.01
+      object_height_m: 0.20
+      default_mass_kg: 0.5
+      default_friction_n: 2.0

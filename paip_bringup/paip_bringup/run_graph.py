@@ -54,6 +54,8 @@ def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,
     if args.real_time_factor is not None:
         bridge['real_time_factor'] = float(args.real_time_factor)
     overrides = {'episode_supervisor': supervisor}
+    if args.planner != 'paip':
+        overrides['baseline_planner'] = {'method': args.planner}
     if bridge:
         overrides['sim_bridge'] = bridge
     return overrides

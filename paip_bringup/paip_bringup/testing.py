@@ -49,10 +49,25 @@ def executable_path(package: str, executable: str) -> pathlib.Path:
     return path
 
 
-def write_params_file(path: pathlib.Path, params: dict[str, Any]) -> pathlib.Path:
-    """Write parameters as a --params-file YAML for every node, so types survive exactly."""
-    path.write_text(yaml.safe_dump({'/**': {'ros__parameters': params}}))
+def write_params_file(path: pathlib.Path, params: dict[str, Any],
+                      node_keys: Sequence[str] = ()) -> pathlib.Path:
+    """Write parameters as a --params-file YAML, so their types survive exactly.
+
+    They go under '/**' and under every node key given: rcl lets a node-specific section of
+    any params file (the graph file has them) beat a '/**' section, even a later one, so
+    overrides of such a file must repeat its node keys.
+    """
+    keys = ['/**', *[k for k in node_keys if k != '/**']]
+    text = ''.join(yaml.safe_dump({key: {'ros__parameters': params}}) for key in keys)
+    path.write_text(text)  # one dump per key: rcl refuses the aliases a shared dict would get
     return path
+
+
+def node_keys_of(params_file: str | os.PathLike | None) -> list[str]:
+    """The top-level (node) keys of a params file."""
+    if params_file is None:
+        return []
+    return list((yaml.safe_load(pathlib.Path(params_file).read_text()) or {}).keys())
 
 
 class NodeProcess:
@@ -205,7 +220,8 @@ class RosGraph:
             if params_file is not None:
                 extra += ['--params-file', str(params_file)]
             if params:
-                path = write_params_file(self.log_dir / f'{index}-{name}.params.yaml', params)
+                path = write_params_file(self.log_dir / f'{index}-{name}.params.yaml', params,
+                                         node_keys_of(params_file))
                 extra += ['--params-file', str(path)]
             if extra:
                 command = command + ['--ros-args', *extra]

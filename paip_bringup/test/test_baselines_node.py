@@ -1,6 +1,5 @@
 """baseline_planner on a real ROS graph: same topics, stats and action as interactive_planner."""
 import pathlib
-import sys
 
 import numpy as np
 import pytest
@@ -12,14 +11,14 @@ from rclpy.action import ActionClient
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from paip_bringup import testing
-from paip_bringup.baselines import baseline_planner_node
+from ament_index_python.packages import get_package_share_directory
+
 from paip_planner import grid_geometry as gg
 
 pytestmark = pytest.mark.integration
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-YAML = pathlib.Path(baseline_planner_node.__file__).with_name('baseline_planner.yaml')
+YAML = pathlib.Path(get_package_share_directory('paip_bringup')) / 'config' / 'paip_bringup.yaml'
 ORIGIN = np.array([0.30, 0.05])
 RES = 0.0055
 N = 100
@@ -28,15 +27,12 @@ GOAL_XY = np.array([0.575, 0.50])
 
 
 def start_planner(graph, params: dict):
-    """The installed executable once registered, else the module (same code)."""
-    try:
-        return graph.start_executable('paip_bringup', 'baseline_planner', params_file=YAML,
-                                      params=params)
-    except FileNotFoundError:
-        path = testing.write_params_file(graph.log_dir / 'baseline.params.yaml', params)
-        command = [sys.executable, '-m', 'paip_bringup.baselines.baseline_planner_node',
-                   '--ros-args', '--params-file', str(YAML), '--params-file', str(path)]
-        return graph.start_command(command, 'baseline_planner')
+    """The installed executable with the graph parameter file, plus the test's overrides.
+
+    The graph file runs every node on sim time; tests that publish no /clock say so.
+    """
+    return graph.start_executable('paip_bringup', 'baseline_planner', params_file=YAML,
+                                  params={'use_sim_time': False, **params})
 
 
 def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
