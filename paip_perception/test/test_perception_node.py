@@ -127,3 +127,11 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
     response = ros_graph.call_service(Trigger, '/paip/memory_pool/reset', Trigger.Request())
     assert response.success
     objects.wait_for(1, timeout=10.0, predicate=lambda m: len(m.objects) == 0)
+
+
+@pytest.mark.parametrize('params', [{'grid_size': 3}, {'theta_max': [400.0, 400.0]},
+                                    {'velocity_source': 'magic'}])
+def test_bad_parameters_are_refused_with_status_2(ros_graph, params):
+    node = ros_graph.start_executable('paip_perception', 'tactile_estimator', params=params)
+    assert node.wait(timeout=30.0) == 2
+    assert 'Traceback' not in node.output()
