@@ -161,3 +161,15 @@ def test_no_returned_path_touches_an_inoperable_cell(case):
         assert gg.path_is_clear(grid, result.path)
         assert result.path[0] == pytest.approx(start)
         assert result.path[-1] == pytest.approx(goal)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(0.0, 12.0, allow_nan=False), min_size=4, max_size=4))
+def test_segment_traversal_finds_every_cell_dense_sampling_finds(coords):
+    a, b = np.array(coords[:2]), np.array(coords[2:])
+    pieces, lengths, points = gg.segment_cells(a, b)
+    found = {tuple(c) for c in np.vstack([pieces, points]).tolist()}
+    t = np.linspace(0.0, 1.0, 20001)
+    dense = {tuple(c) for c in np.floor(a + t[:, None] * (b - a)).astype(int).tolist()}
+    assert dense <= found
+    assert abs(lengths.sum() - np.linalg.norm(b - a)) < 1e-9
