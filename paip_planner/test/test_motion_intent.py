@@ -77,3 +77,19 @@ def test_planner_proof_of_unreachability():
     assert verdict.mode == UNREACHABLE
     timeout = MotionIntention.planner_verdict(intent, 'no exact solution within 0.01 s')
     assert timeout.mode == MOTION
+
+
+def test_config_file_sets_exactly_the_declared_parameters():
+    import pathlib
+
+    import yaml
+
+    from paip_planner.interactive_planner_node import PARAMS
+    config = pathlib.Path(__file__).resolve().parents[1] / 'config' / 'paip_planner.yaml'
+    values = yaml.safe_load(config.read_text())['/**']['ros__parameters']
+    specs = {spec.name: spec for spec in PARAMS}
+    assert set(values) == set(specs)
+    for name, value in values.items():
+        assert type(value) is type(specs[name].default), name
+        if specs[name].min is not None:
+            assert specs[name].min <= value <= specs[name].max, name
