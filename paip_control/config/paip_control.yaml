@@ -15,14 +15,14 @@
     # Impedance law (world axes). 300 N/m in the plane: see architecture.md for why not 100.
     stiffness_n_m: [300.0, 300.0, 600.0]
     damping_ns_m: [40.0, 40.0, 60.0]
-    rot_stiffness_nm_rad: [30.0, 30.0, 5.0]
-    rot_damping_nms_rad: [1.0, 1.0, 0.1]
+    rot_stiffness_nm_rad: [15.0, 15.0, 3.0]
+    rot_damping_nms_rad: [0.3, 0.3, 0.05]
     nullspace_stiffness_nm_rad: 10.0
-    nullspace_damping_nms_rad: 1.0
+    nullspace_damping_nms_rad: 0.5
     max_planar_force_n: 10.0
     max_vertical_force_n: 30.0
     torque_limits_nm: [176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]
-    damping_dt_limit: 1.0
+    damping_dt_limit: 0.3
     physics_dt_s: 0.004166666666666667
     compensate_coriolis: true
     # Path following.

@@ -15,8 +15,8 @@ and measures, after --warmup, for --seconds of wall time:
   command: one DDS hop more, plus the probe's own scheduling on this machine);
 - the tracking error the controller reports.
 
-Writes ``bench_control.json`` (all numbers) and ``latency_ms.csv`` (the probe's samples) into
---out and prints a summary.
+Writes ``bench_control.json`` (all numbers), ``latency_ms.csv`` (the probe's samples) and
+``diagnostics.jsonl`` (every controller status received) into --out and prints a summary.
 """
 from __future__ import annotations
 
@@ -203,6 +203,9 @@ def _summarise(probe: _Probe, args: argparse.Namespace, timeouts: int) -> dict:
         'controller_states': sorted({d['state'] for d in probe.diagnostics if d['measuring']}),
     }
     np.savetxt(args.out / 'latency_ms.csv', external, fmt='%.4f', header='external_latency_ms')
+    with open(args.out / 'diagnostics.jsonl', 'w') as stream:
+        for entry in probe.diagnostics:
+            stream.write(json.dumps(entry) + '\n')
     with open(args.out / 'bench_control.json', 'w') as stream:
         json.dump(result, stream, indent=1)
     return result

@@ -11,7 +11,10 @@ Jbar = M^-1 J^T (J M^-1 J^T)^-1, so the posture term does not disturb the end ef
 Why a damping guard: the simulator applies the torque explicitly for one 1/240 s step, so a
 velocity feedback -B qd is only stable while dt * eig(M^-1 B) < 2 (the notes measured the KUKA's
 last joint diverging above about 0.29 N m s/rad). The law computes B, and scales it down when its
-largest eigenvalue passes ``damping_dt_limit`` (1.0 by default: half the stability bound).
+largest eigenvalue passes ``damping_dt_limit``. Its default, 0.3, is far below the bound of 2
+because the command reaches the arm late: with d steps of delay the bound falls (about 1, 0.62,
+0.45 for d = 1, 2, 3); measured with the bridge in-process, the default gains stay stable up to
+4 steps of delay and diverge at 6, while the earlier 1.0 limit diverged at 2.
 """
 from __future__ import annotations
 
@@ -58,15 +61,15 @@ class ImpedanceGains:
     stiffness_n_m: np.ndarray = field(default_factory=lambda: np.array([400.0, 400.0, 800.0]))
     damping_ns_m: np.ndarray = field(default_factory=lambda: np.array([40.0, 40.0, 60.0]))
     rot_stiffness_nm_rad: np.ndarray = field(
-        default_factory=lambda: np.array([30.0, 30.0, 5.0]))
-    rot_damping_nms_rad: np.ndarray = field(default_factory=lambda: np.array([1.0, 1.0, 0.1]))
+        default_factory=lambda: np.array([15.0, 15.0, 3.0]))
+    rot_damping_nms_rad: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.3, 0.05]))
     nullspace_stiffness_nm_rad: float = 10.0
-    nullspace_damping_nms_rad: float = 1.0
+    nullspace_damping_nms_rad: float = 0.5
     max_planar_force_n: float = 10.0
     max_vertical_force_n: float = 30.0
     torque_limits_nm: np.ndarray = field(
         default_factory=lambda: np.array([176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]))
-    damping_dt_limit: float = 1.0
+    damping_dt_limit: float = 0.3
     dt_s: float = 1.0 / 240.0
 
 

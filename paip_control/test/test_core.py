@@ -136,20 +136,24 @@ def test_bad_inputs_are_refused():
     assert strongest_contact([1.0, np.nan, 3.0], [(1, 0, 0), (0, 1, 0), (0, 0, 1)]).force_n == 3
 
 
-def run_closed_loop(boxes=(), seconds=12.0, path=L_PATH, force_limit_n=15.0):
+def run_closed_loop(boxes=(), seconds=12.0, path=L_PATH, force_limit_n=15.0, delay_steps=0):
+    """The controller on our own PyBullet arm; each command applied delay_steps steps late."""
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
     bodies = [sim.add_box(*b) for b in boxes]
     ctl = ImpedanceController(arm, ControllerConfig(
         q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=force_limit_n)))
     ctl.set_plan(path, 0.0)
-    log = {'err': [], 'force': [], 'cross': [], 'state': []}
+    log = {'err': [], 'force': [], 'cross': [], 'state': [], 'speed': []}
+    pending = [np.zeros(7)] * delay_steps
     try:
         for _ in range(int(seconds / DT)):
             q, qd = sim.joints()
             ctl.set_contact(Contact(*sim.contact()), sim.time_s)
             result = ctl.update(q, qd, sim.time_s)
-            sim.step(result.command.tau)
+            pending.append(result.command.tau)
+            sim.step(pending.pop(0) if delay_steps else result.command.tau)
+            log['speed'].append(float(np.max(np.abs(qd))))
             log['err'].append(result.tracking_error_m)
             log['force'].append(sim.contact()[0])
             log['state'].append(result.state.value)
@@ -170,6 +174,14 @@ def test_l_path_is_tracked_within_5_mm_rms_and_ends_on_the_goal():
     assert np.linalg.norm(log['final'][:2] - L_PATH[-1]) < 0.002
     assert abs(log['final'][2] - 0.10) < 0.003
     assert log['state'][-1] == 'HOLD'
+
+
+def test_default_gains_tolerate_commands_arriving_three_steps_late():
+    # A paced bridge applies what arrives when it arrives; the velocity feedback must not
+    # turn unstable when the answer to state k lands at step k + 3 (12.5 ms).
+    log = run_closed_loop(delay_steps=3)
+    assert max(log['speed']) < 1.0
+    assert np.sqrt(np.mean(np.square(log['err']))) < 0.005
 
 
 def test_light_box_is_pushed_and_fixed_box_stays_under_the_force_limit():
