@@ -12,6 +12,7 @@
 
 sim_bridge:
   ros__parameters:
+    use_sim_time: false  # the bridge is the clock: it publishes /clock
     # Reported results run paced at real time (shared/DESIGN.md: latencies count as on the arm).
     mode: paced
     real_time_factor: 1.0

@@ -35,8 +35,12 @@ def add_episode_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--params-file', type=pathlib.Path, default=None,
                         help='graph parameters (default: the installed paip_bringup.yaml)')
     parser.add_argument('--budget', type=float, default=None, help='sim-time budget, s')
+    parser.add_argument('--mode', choices=('paced', 'lockstep'), default=None,
+                        help='bridge stepping: paced at --real-time-factor, or lockstep with '
+                        'the controller (each step waits for its torques)')
     parser.add_argument('--real-time-factor', type=float, default=None,
-                        help='bridge pacing: 1 = real time (reported results), 0 = lockstep')
+                        help='paced mode: sim seconds per wall second (1 = real time, 0 = as '
+                        'fast as possible)')
     parser.add_argument('--gui', action='store_true', help="show PyBullet's window")
 
 
@@ -53,6 +57,8 @@ def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,
         bridge['gui'] = True
     if args.real_time_factor is not None:
         bridge['real_time_factor'] = float(args.real_time_factor)
+    if args.mode is not None:
+        bridge['mode'] = args.mode
     overrides = {'episode_supervisor': supervisor}
     if args.planner != 'paip':
         overrides['baseline_planner'] = {'method': args.planner}
