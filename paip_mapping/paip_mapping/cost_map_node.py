@@ -3,8 +3,9 @@
 Thin layer: checks and converts messages, then calls inference.Predictor and
 cost_model.build_cost_map. Publishes /paip/cost_map (reliable, transient local, depth 1) on every
 accepted observed grid and at `publish_rate_hz` (recomputed when the pool changed, else the last
-good map again). A grid whose geometry disagrees with the parameters, whose data length is wrong
-or whose values leave -1..100 is refused with a throttled error; the last good map stays.
+good map again unless one went out within the period). A grid whose geometry disagrees with the
+parameters, whose data length is wrong or whose values leave -1..100 is refused with a throttled
+error; the last good map stays.
 """
 from __future__ import annotations
 
@@ -120,7 +121,9 @@ class CostMapNode(Node):
         self.publisher = self.create_publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
         self.create_subscription(OccupancyGrid, '/paip/observed_grid', self.on_grid, LATCHED)
         self.create_subscription(ObjectArray, '/paip/objects', self.on_objects, LATCHED)
-        self.create_timer(1.0 / p.publish_rate_hz, self.on_timer)
+        self.period = 1.0 / p.publish_rate_hz
+        self.last_publish = float('-inf')
+        self.create_timer(self.period, self.on_timer)
         self.get_logger().info(
             f'cost_map: {self.geometry.width}x{self.geometry.height} grid, weights {weights} '
             f'({self.predictor.parameters} parameters)')
@@ -173,11 +176,15 @@ class CostMapNode(Node):
         self.dirty = True
 
     def on_timer(self) -> None:
-        """Recompute if anything changed, then (re)publish the last good map."""
+        """Recompute if anything changed, else republish the last good map.
+
+        The republish is skipped when a map went out within the last period: grids arriving
+        faster than the timer then set the rate.
+        """
         if self.dirty:
             self.update_and_publish()
-        elif self.msg is not None:
-            self.publisher.publish(self.msg)
+        elif self.msg is not None and time.monotonic() - self.last_publish >= 0.9 * self.period:
+            self.publish(self.msg)
 
     def update_and_publish(self) -> None:
         """Build the cost map from the current inputs and publish it."""
@@ -188,9 +195,14 @@ class CostMapNode(Node):
                                 self.settings)
         self.msg = self.to_msg(result.cost)
         self.dirty = False
-        self.publisher.publish(self.msg)
+        self.publish(self.msg)
         self.get_logger().debug(f'cost map built in {(time.perf_counter() - started) * 1e3:.1f}'
                                 ' ms', throttle_duration_sec=THROTTLE_S)
+
+    def publish(self, msg: OccupancyGrid) -> None:
+        """Publish and note when (for the timer's republish rule)."""
+        self.publisher.publish(msg)
+        self.last_publish = time.monotonic()
 
     def to_msg(self, cost: np.ndarray) -> OccupancyGrid:
         """OccupancyGrid from the int8 cost grid, data copied as one buffer."""
