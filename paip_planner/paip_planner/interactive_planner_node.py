@@ -30,7 +30,7 @@ from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHABLE, Intent,
                                         MotionIntention)
-from paip_planner.planning_core import GridPlanner
+from paip_planner.planning_core import GridPlanner, choose_path
 from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost, pool_from_msg
 
 PARAMS = (
@@ -233,19 +233,15 @@ class InteractivePlannerNode(Node):
                 # marked inoperable (it is in contact there): first move to the planned start
                 result.path = np.vstack([ee_cells, result.path])
         self.replans += 1
-        path, reused = None, False
-        if result is not None and result.success:
-            path = result.path
-        elif self.last_path is not None and intent.mode != UNREACHABLE and gg.path_is_clear(
-                self.planner.cost, self.last_path):
-            path, reused = self.last_path, True
+        path, reused = choose_path(result, self.last_path, self.planner.cost,
+                                   allow_reuse=intent.mode != UNREACHABLE)
         if result is None or not result.success:
             self.failures += 1
             self.get_logger().warn(
                 f'replan failed: {result.reason if result else intent.reason}'
                 f'{" (last path reused)" if reused else ""}', throttle_duration_sec=THROTTLE_S)
         if path is None:
-            path = start[None, :]      # hold where the end effector is
+            path = ee_cells[None, :]   # hold where the end effector is
         else:
             self.last_path = path
         with self.lock:

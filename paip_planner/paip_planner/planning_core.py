@@ -366,3 +366,17 @@ class GridPlanner:
         length, op_cost = gg.path_length_and_cost(self.cost, path)
         return PlanResult(True, path=path, tier=tier, length_cells=length,
                           operational_cost=op_cost)
+
+
+def choose_path(result: PlanResult | None, last_path: np.ndarray | None, cost: np.ndarray,
+                allow_reuse: bool = True) -> tuple[np.ndarray | None, bool]:
+    """(path to publish, reused?) after a replan: the fresh path, else the last valid one.
+
+    The last path is reused only while it is still exactly clear on the current map (a map that
+    now puts an inoperable object across it must not be followed); None means hold.
+    """
+    if result is not None and result.success:
+        return result.path, False
+    if allow_reuse and last_path is not None and gg.path_is_clear(cost, last_path):
+        return last_path, True
+    return None, False

@@ -173,3 +173,18 @@ def test_segment_traversal_finds_every_cell_dense_sampling_finds(coords):
     dense = {tuple(c) for c in np.floor(a + t[:, None] * (b - a)).astype(int).tolist()}
     assert dense <= found
     assert abs(lengths.sum() - np.linalg.norm(b - a)) < 1e-9
+
+
+def test_failed_replan_reuses_the_last_path_only_while_it_is_still_clear():
+    from paip_planner.planning_core import PlanResult, choose_path
+    grid = np.zeros((20, 20))
+    last = np.array([[1.5, 10.5], [18.5, 10.5]])
+    fresh = PlanResult(True, path=np.array([[1.5, 10.5], [10.5, 1.5], [18.5, 10.5]]))
+    failed = PlanResult(False, reason='no exact solution within 0.012 s')
+    assert choose_path(fresh, last, grid)[0] is fresh.path
+    path, reused = choose_path(failed, last, grid)
+    assert reused and path is last
+    grid[5:15, 9:11] = 1.0           # an inoperable object now lies across the last path
+    assert choose_path(failed, last, grid) == (None, False)
+    assert choose_path(failed, last, np.zeros((20, 20)), allow_reuse=False) == (None, False)
+    assert choose_path(failed, None, grid) == (None, False)
