@@ -98,15 +98,23 @@ def bench_cost_model(runs: int) -> dict[str, float]:
 
 
 def bench_graph(seconds: float, grid_rate_hz: float) -> dict[str, float]:
-    """Receive rate of /paip/cost_map from the installed node, fed grids at grid_rate_hz."""
+    """Receive rate of /paip/cost_map from the installed node, fed grids at grid_rate_hz.
+
+    Each fed grid carries a fresh stamp (the probe's wall clock, which the node copies into the
+    cost map), so the latency from publishing a grid to receiving its cost map is measured too.
+    """
     from domain_coordinator import domain_id as reserve_domain_id
     from nav_msgs.msg import OccupancyGrid
     from paip_bringup.testing import RosGraph
+    from paip_msgs.msg import ObjectArray
 
     from paip_mapping.cost_map_node import LATCHED
     from paip_mapping.synthetic import box_object, grid_msg, object_array
 
-    from paip_msgs.msg import ObjectArray
+    arrivals: list[tuple[float, float]] = []  # (receive time, stamp), wall clock s
+
+    def on_map(m: OccupancyGrid) -> None:
+        arrivals.append((time.time(), m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec))
 
     with reserve_domain_id() as domain, tempfile.TemporaryDirectory() as logs:
         graph = RosGraph(domain, Path(logs))
@@ -114,29 +122,39 @@ def bench_graph(seconds: float, grid_rate_hz: float) -> dict[str, float]:
             graph.start_executable('paip_mapping', 'cost_map')
             grids = graph.publisher(OccupancyGrid, '/paip/observed_grid', LATCHED)
             pool = graph.publisher(ObjectArray, '/paip/objects', LATCHED)
-            maps = graph.subscribe(OccupancyGrid, '/paip/cost_map', LATCHED)
+            graph.node.create_subscription(OccupancyGrid, '/paip/cost_map', on_map, LATCHED)
             graph.wait_for_subscribers('/paip/observed_grid', timeout=60.0)
             pool.publish(object_array([box_object(1, (0.4, 0.2), (0.45, 0.25), (50, 50, 2))]))
             msg = grid_msg(observation()[0])
             grids.publish(msg)
-            maps.wait_for(count=1, timeout=30.0)
-            arrivals: list[float] = []
-            maps.collector_times = arrivals
+            graph.wait_until(lambda: len(arrivals) > 0, 30.0, 'the first cost map')
             start = time.monotonic()
-            count0 = len(maps.messages)
+            count0 = len(arrivals)
             next_grid = start
             while time.monotonic() - start < seconds:
                 now = time.monotonic()
                 if grid_rate_hz > 0 and now >= next_grid:
+                    stamp = time.time()
+                    msg.header.stamp.sec = int(stamp)
+                    msg.header.stamp.nanosec = int((stamp - int(stamp)) * 1e9)
                     grids.publish(msg)
                     next_grid += 1.0 / grid_rate_hz
                 time.sleep(0.002)
             elapsed = time.monotonic() - start
-            received = len(maps.messages) - count0
+            window = arrivals[count0:]
         finally:
             graph.close()
-    return {'seconds': elapsed, 'grid_rate_hz': grid_rate_hz, 'received': received,
-            'cost_map_rate_hz': received / elapsed}
+    result = {'seconds': elapsed, 'grid_rate_hz': grid_rate_hz, 'received': len(window),
+              'cost_map_rate_hz': len(window) / elapsed}
+    first_seen: dict[float, float] = {}
+    for received, stamp in window:
+        first_seen.setdefault(stamp, received)
+    if grid_rate_hz > 0 and first_seen:
+        latency = [(received - stamp) * 1e3 for stamp, received in first_seen.items()]
+        result.update({'grids_answered': len(first_seen),
+                       'latency_median_ms': float(np.median(latency)),
+                       'latency_p99_ms': float(np.percentile(latency, 99))})
+    return result
 
 
 def main(argv: list[str] | None = None) -> int:
