@@ -14,7 +14,6 @@ import time
 from collections import deque
 
 import numpy as np
-import rclpy
 from geometry_msgs.msg import Point, PointStamped, PoseStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from paip_msgs.action import Reach
@@ -23,6 +22,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.task import Future
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_bringup.node_main import run_node
@@ -88,6 +88,7 @@ class InteractivePlannerNode(Node):
         self.objects = []
         self.last_path: np.ndarray | None = None   # cell coordinates
         self.last_intent: Intent | None = None
+        self.reach: dict | None = None             # the active Reach goal, judged by the worker
         self.replans = 0
         self.failures = 0
         self.replan_times: deque[float] = deque()
@@ -146,70 +147,81 @@ class InteractivePlannerNode(Node):
         with self.lock:
             self.objects = objects
 
-    # --- Reach action (reentrant group: its loop never blocks planning or inputs) --------
+    # --- Reach action: the coroutine waits on a future the worker completes --------------
     def _on_reach_goal(self, goal) -> GoalResponse:
         t = goal.target
         if t.header.frame_id not in ('', 'world') or not finite(t.point.x, t.point.y):
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _execute_reach(self, handle):
+    async def _execute_reach(self, handle):
+        """Register the goal and wait (without holding an executor thread) for the worker.
+
+        The worker judges the goal after every replan (``_update_reach``): feedback, success
+        within the tolerance, abort when unreachable / timed out / preempted, cancel.
+        """
         target = np.array([handle.request.target.point.x, handle.request.target.point.y])
-        tolerance = handle.request.tolerance_m or self.p.goal_tolerance_m
+        done = Future()
         with self.lock:
             self.task_target = target
-        start = self.get_clock().now()
-        result = Reach.Result()
-        while rclpy.ok() and not self.stop.is_set():
-            with self.lock:
-                ee, intent, current = self.ee_xy, self.last_intent, self.task_target
-            distance = float(np.linalg.norm(ee - target)) if ee is not None else float('inf')
-            result.final_distance_m = distance
-            if handle.is_cancel_requested:
-                handle.canceled()
-                result.reason = 'canceled'
-                return result
-            if current is None or not np.array_equal(current, target):
-                handle.abort()
-                result.reason = 'preempted by a new goal'
-                return result
-            if distance <= tolerance:
-                handle.succeed()
-                result.success, result.reason = True, 'reached'
-                return result
-            if intent is not None and intent.mode == UNREACHABLE and np.array_equal(
-                    np.asarray(intent.target), target):
-                handle.abort()
-                result.reason = f'unreachable: {intent.reason}'
-                return result
-            if (self.get_clock().now() - start).nanoseconds * 1e-9 > self.p.reach_timeout_s:
-                handle.abort()
-                result.reason = 'timeout'
-                return result
+            self.reach = {'handle': handle, 'target': target, 'done': done,
+                          'tolerance': handle.request.tolerance_m or self.p.goal_tolerance_m,
+                          'start': self.get_clock().now()}
+        return await done
+
+    def _update_reach(self) -> None:
+        """Worker side of the Reach action: judge the active goal once."""
+        with self.lock:
+            reach, ee, intent, current = self.reach, self.ee_xy, self.last_intent, self.task_target
+        if reach is None:
+            return
+        handle, target = reach['handle'], reach['target']
+        distance = float(np.linalg.norm(ee - target)) if ee is not None else float('inf')
+        result = Reach.Result(final_distance_m=distance)
+        elapsed_s = (self.get_clock().now() - reach['start']).nanoseconds * 1e-9
+        if not handle.is_active:
+            result.reason = 'no longer active'
+        elif handle.is_cancel_requested:
+            handle.canceled()
+            result.reason = 'canceled'
+        elif current is None or not np.array_equal(current, target):
+            handle.abort()
+            result.reason = 'preempted by a new goal'
+        elif distance <= reach['tolerance']:
+            handle.succeed()
+            result.success, result.reason = True, 'reached'
+        elif intent is not None and intent.mode == UNREACHABLE and np.array_equal(
+                np.asarray(intent.target), target):
+            handle.abort()
+            result.reason = f'unreachable: {intent.reason}'
+        elif elapsed_s > self.p.reach_timeout_s:
+            handle.abort()
+            result.reason = 'timeout'
+        else:
             handle.publish_feedback(Reach.Feedback(
                 distance_m=distance, mode=intent.mode if intent is not None else MOTION))
-            self.stop.wait(0.05)
-        handle.abort()
-        result.reason = 'planner shutting down'
-        return result
+            return
+        with self.lock:
+            if self.reach is reach:
+                self.reach = None
+        reach['done'].set_result(result)
 
     # --- planning (worker thread) --------------------------------------------------------
     def _worker(self) -> None:
         version = -1
         while not self.stop.is_set():
-            if not self.wake.wait(0.5):
-                continue
+            woke = self.wake.wait(0.1)  # the timeout keeps Reach cancels alive if /clock stops
             self.wake.clear()
             with self.lock:
                 grid, grid_version, grid_stamp = self.grid, self.grid_version, self.grid_stamp
                 ee, task, objects = self.ee_xy, self.task_target, self.objects
-            if grid is None or ee is None or task is None:
-                continue
             try:
-                if grid_version != version:
-                    self.planner.set_map(grid)
-                    version = grid_version
-                self._replan(ee, task, objects, grid_stamp)
+                if woke and grid is not None and ee is not None and task is not None:
+                    if grid_version != version:
+                        self.planner.set_map(grid)
+                        version = grid_version
+                    self._replan(ee, task, objects, grid_stamp)
+                self._update_reach()
             except Exception as error:  # noqa: BLE001 - keep planning; say why once in a while
                 self.get_logger().error(f'replan failed: {error!r}', throttle_duration_sec=1.0)
 

@@ -142,17 +142,19 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
 
-    def send(target_xy):
+    feedback = []
+
+    def send(target_xy, want_handle=False):
         goal = Reach.Goal()
         goal.target.header.frame_id = 'world'
         goal.target.point.x, goal.target.point.y = float(target_xy[0]), float(target_xy[1])
         goal.tolerance_m = 0.005
-        future = client.send_goal_async(goal)
+        future = client.send_goal_async(goal, feedback_callback=feedback.append)
         ros_graph.wait_until(future.done, 10.0, 'goal acceptance')
         handle = future.result()
         assert handle.accepted
         result = handle.get_result_async()
-        return result
+        return (handle, result) if want_handle else result
 
     # a goal inside the inoperable object: aborted as unreachable, not left spinning
     inside = ORIGIN + np.array([80.5, 50.5]) * RES
@@ -162,6 +164,16 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     assert 'unreachable' in result.result().result.reason
     assert intents.wait_for(1, timeout=5.0,
                             predicate=lambda m: m.mode == MotionIntent.UNREACHABLE)
+
+    # a reachable goal with feedback, then canceled
+    far = ORIGIN + np.array([60.5, 90.5]) * RES
+    handle, result = send(far, want_handle=True)
+    ros_graph.wait_until(lambda: len(feedback) > 2, 10.0, 'Reach feedback')
+    assert feedback[-1].feedback.distance_m == pytest.approx(np.linalg.norm(far - START_XY))
+    assert feedback[-1].feedback.mode == MotionIntent.MOTION
+    handle.cancel_goal_async()
+    ros_graph.wait_until(result.done, 10.0, 'the canceled goal to end')
+    assert result.result().result.reason == 'canceled'
 
     # a reachable goal: plans arrive; moving the end effector there ends it with success
     target = ORIGIN + np.array([60.5, 20.5]) * RES
