@@ -94,3 +94,13 @@ def test_shipped_8_32_weights_meet_the_papers_mse_on_fresh_maps():
     baseline = float(np.mean((observed - complete) ** 2))  # "predict only what was seen"
     assert metrics['mse'] < 0.5 * baseline
     assert metrics['iou'] > 0.6
+
+
+def test_training_is_reproducible_from_the_seed():
+    settings = TrainSettings(config='4-16', epochs=1, steps_per_epoch=3, batch=2, crop=32,
+                             validation_maps=2, seed=11)
+    a, record_a = train(settings, progress=False)
+    b, record_b = train(settings, progress=False)
+    assert record_a['validation'] == record_b['validation']
+    for (name, x), y in zip(a.state_dict().items(), b.state_dict().values()):
+        assert torch.equal(x, y), name
