@@ -25,6 +25,8 @@
     damping_dt_limit: 0.3
     physics_dt_s: 0.004166666666666667
     compensate_coriolis: true
+    runaway_speed_rad_s: 2.0
+    resume_speed_rad_s: 0.2
     # Path following.
     speed_m_s: 0.05
     accel_m_s2: 0.25

@@ -36,6 +36,8 @@ class ControllerConfig:
     plan_timeout_s: float = 1.0
     tactile_timeout_s: float = 0.5
     compensate_coriolis: bool = True
+    runaway_speed_rad_s: float = 2.0
+    resume_speed_rad_s: float = 0.2
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -44,7 +46,7 @@ class ControllerConfig:
 class CycleResult:
     """The torque of one cycle and what the diagnostics report about it."""
 
-    command: Command
+    command: Command | None    # None: publish nothing (STOPPED)
     state: ControlState
     reason: str
     reference: np.ndarray      # (3,) m
@@ -105,6 +107,7 @@ class ImpedanceController:
         self._contact_time_s: float | None = None
         self._last_time_s: float | None = None
         self._last_q: np.ndarray | None = None
+        self._runaway = False
 
     def set_plan(self, points_xy: np.ndarray, now_s: float) -> None:
         """A new plan (N x 2 points in the shelf plane, N = 0 means stop) received at now_s."""
@@ -130,6 +133,26 @@ class ImpedanceController:
         self._contact_time_s = None
         self._last_time_s = None
         self._last_q = None
+
+    def _runaway_check(self, qd: np.ndarray) -> str | None:
+        """Why not to command (a joint far faster than any tracking needs), or None.
+
+        Explicit torques go unstable when they reach the arm several steps late (a paced
+        bridge that has fallen behind real time); then publishing nothing hands the arm to the
+        bridge's own stable hold. Commanding resumes once every joint is slow again, with the
+        reference re-anchored where the arm is and the plan rejoined from there.
+        """
+        speed = float(np.max(np.abs(qd)))
+        cfg = self.config
+        if speed > cfg.runaway_speed_rad_s or (self._runaway and speed > cfg.resume_speed_rad_s):
+            self._runaway = True
+            return f'arm running away ({speed:.2f} rad/s): not commanding, the bridge holds'
+        if self._runaway:
+            self._runaway = False
+            plan = self.follower.plan
+            self.follower = PathFollower(cfg.speed_m_s, cfg.accel_m_s2)
+            self._pending_plan = plan
+        return None
 
     def _jumped(self, q: np.ndarray, dt_s: float) -> bool:
         """Joints moved further than the arm can move in dt (the simulation was reset)."""
@@ -160,6 +183,11 @@ class ImpedanceController:
                                                        MAX_CYCLE_DT_S)
         self._last_time_s = now_s
         arm = self.model.state(q, qd, coriolis=self.config.compensate_coriolis)
+        stopped = self._runaway_check(qd)
+        if stopped is not None:
+            return CycleResult(command=None, state=ControlState.STOPPED, reason=stopped,
+                               reference=arm.x.copy(), position=arm.x, tracking_error_m=0.0,
+                               force_n=self._contact.force_n)
         if self.follower.position is None:
             self.follower.anchor(arm.x[:2])
             if self._pending_plan is not None:

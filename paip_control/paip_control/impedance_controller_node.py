@@ -74,6 +74,10 @@ PARAMS = [
     ParamSpec('physics_dt_s', 1.0 / 240.0, 'Physics step the torques are applied over, s.',
               1e-4, 0.1),
     ParamSpec('compensate_coriolis', True, 'Add C(q, qd) qd to g(q) (inverse dynamics).'),
+    ParamSpec('runaway_speed_rad_s', 2.0,
+              'A joint faster than this: stop commanding (the bridge holds), rad/s.', 0.1, 100.0),
+    ParamSpec('resume_speed_rad_s', 0.2,
+              'Commanding resumes once every joint is slower than this, rad/s.', 0.01, 100.0),
     ParamSpec('speed_m_s', 0.05, 'Cruise speed of the reference along the plan, m/s.',
               0.0, 0.5),
     ParamSpec('accel_m_s2', 0.25, 'Acceleration of the reference, m/s^2.', 0.001, 5.0),
@@ -149,7 +153,8 @@ class ImpedanceControllerNode(Node):
             q_home=_vector(p.home_joint_positions, 'home_joint_positions', n),
             ee_height_m=p.ee_height_m, speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
-            compensate_coriolis=p.compensate_coriolis, gains=gains, safety=safety)
+            compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
+            resume_speed_rad_s=p.resume_speed_rad_s, gains=gains, safety=safety)
         self.controller = ImpedanceController(self.model, config)
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None
@@ -223,6 +228,13 @@ class ImpedanceControllerNode(Node):
     def _cycle(self, q: np.ndarray, qd: np.ndarray, index: list[int], stamp: float,
                t_in: float) -> None:
         result = self.controller.update(q, qd, stamp)
+        if result.command is None:
+            self._warn('runaway', f'{result.reason}')
+            self._last_result = result
+            if self._last_diag_s is None or stamp - self._last_diag_s >= 0.1:
+                self._last_diag_s = stamp
+                self._publish_diagnostics(result, stamp)
+            return
         tau = result.command.tau
         if not np.all(np.isfinite(tau)):
             self._warn('torque', 'computed torque is not finite: no command')
@@ -282,10 +294,10 @@ class ImpedanceControllerNode(Node):
                   'stamp_gaps': str(self._stamp_gaps), 'stamp_s': f'{stamp:.6f}',
                   'latency_ms_p50': f'{np.median(lat):.4f}',
                   'latency_ms_p99': f'{np.percentile(lat, 99):.4f}'}
-        if result is None:
+        if result is None or result.command is None:
             status.level = DiagnosticStatus.ERROR
             status.message = ControlState.STOPPED.value
-            values['reason'] = 'no joint states'
+            values['reason'] = 'no joint states' if result is None else result.reason
         else:
             status.level = (DiagnosticStatus.WARN if result.state == ControlState.BACKOFF
                             else DiagnosticStatus.OK)

@@ -78,6 +78,11 @@ class PathFollower:
         return None if self._position is None else self._position.copy()
 
     @property
+    def plan(self) -> np.ndarray | None:
+        """The latest plan as received (None: no plan or an empty one)."""
+        return None if self._plan is None else self._plan.copy()
+
+    @property
     def has_plan(self) -> bool:
         """Whether a non-empty plan is active."""
         return self._path is not None

@@ -200,7 +200,8 @@ def hold_home(gains, seconds=1.0):
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
     ctl = ImpedanceController(arm, ControllerConfig(q_home=HOME, gains=gains,
-                                                    tactile_timeout_s=0.0))
+                                                    tactile_timeout_s=0.0,
+                                                    runaway_speed_rad_s=1e9))
     peak, scale = 0.0, 1.0
     try:
         for _ in range(int(seconds / DT)):
@@ -243,3 +244,21 @@ def test_a_teleported_arm_restarts_the_controller_at_its_new_pose():
     finally:
         arm.close()
         sim.close()
+
+
+def test_a_runaway_arm_is_not_commanded_until_it_is_slow_again():
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    try:
+        ctl = ImpedanceController(arm, ControllerConfig(q_home=HOME, tactile_timeout_s=0.0,
+                                                        plan_timeout_s=0.0))
+        ctl.set_plan(L_PATH, 0.0)
+        assert ctl.update(HOME, np.zeros(7), 0.0).command is not None
+        fast = np.zeros(7)
+        fast[6] = 5.0
+        result = ctl.update(HOME, fast, DT)
+        assert result.command is None and result.state.value == 'STOPPED'
+        assert ctl.update(HOME, fast * 0.1, 2 * DT).command is None     # 0.5 rad/s: not yet
+        result = ctl.update(HOME, np.zeros(7), 3 * DT)
+        assert result.command is not None and result.state.value == 'TRACK'   # plan rejoined
+    finally:
+        arm.close()
