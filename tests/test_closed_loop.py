@@ -1,0 +1,37 @@
+"""The closed loop end to end: every node of the graph, one short seeded episode.
+
+The graph runs composed in one process on one executor (paip graph --composed), in this test's
+own ROS domain; the test watches the simulator's episode status over DDS as well as the run's
+summary file. Lockstep keeps the episode deterministic and independent of machine load.
+"""
+import json
+
+from paip_msgs.msg import EpisodeStatus, PlannerStats
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+pytestmark = pytest.mark.integration
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def test_a_short_episode_reaches_its_target_without_catastrophe(ros_graph, tmp_path):
+    out = tmp_path / 'episode'
+    episodes = ros_graph.subscribe(EpisodeStatus, '/paip/sim/episode', LATCHED)
+    stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
+    run = ros_graph.start_executable(
+        'paip_bringup', 'run_graph',
+        args=['--composed', '--mode', 'lockstep', '--object-count', '2', '--seed', '1',
+              '--budget', '60', '--record', '--out', str(out)])
+    reached = episodes.wait_for(timeout=900.0, predicate=lambda m: m.success or m.catastrophic)
+    assert run.wait(timeout=120.0) == 0, run.output()[-3000:]
+    final = reached[-1]
+    assert final.success and not final.catastrophic, list(final.events)
+    assert all(final.targets_reached)
+    summary = json.loads((out / 'episode.json').read_text())
+    assert summary['success'] and not summary['catastrophic']
+    assert summary['outcome'] == 'success'
+    assert summary['max_contact_force_n'] < 80.0
+    assert len(stats.messages) > 50, 'the planner must have replanned throughout'
+    assert any(m.exact for m in stats.messages)
+    assert (out / 'bag' / 'metadata.yaml').exists()
