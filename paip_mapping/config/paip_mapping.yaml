@@ -16,3 +16,4 @@
     unseen_as_unknown: false         # unseen, unpredicted cells: -1 (true) or free 0 (false)
     theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception
     frame_id: 'world'
+    restart_jump_s: 1.0              # older grid stamps: out of order (refused) unless this far back

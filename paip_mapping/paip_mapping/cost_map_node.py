@@ -5,7 +5,8 @@ cost_model.build_cost_map. Publishes /paip/cost_map (reliable, transient local, 
 accepted observed grid and at `publish_rate_hz` (recomputed when the pool changed, else the last
 good map again unless one went out within the period). A grid whose geometry disagrees with the
 parameters, whose data length is wrong or whose values leave -1..100 is refused with a throttled
-error; the last good map stays.
+error, one stamped before the last accepted grid (by less than `restart_jump_s`, else a sim
+restart) with a throttled warning; the last good map stays.
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_mapping import cost_values as cv
-from paip_mapping.cost_model import (CostModelSettings, GridGeometry, PoolObject,
+from paip_mapping.cost_model import (CostModelSettings, GridGeometry, PoolObject, StampGuard,
                                      build_cost_map)
 from paip_mapping.inference import Predictor, default_weights, load_model
 
@@ -60,6 +61,9 @@ PARAMS = (
     ParamSpec('theta_max', [400.0, 400.0, 20.0], 'Interaction limit [k N/m, c N s/m, f N] of '
               'eq. 5; must match paip_perception.'),
     ParamSpec('frame_id', 'world', 'Frame of the published cost map.'),
+    ParamSpec('restart_jump_s', 1.0, 'An observed grid stamped this far before the last accepted '
+              'one is a sim restart (accepted); less far back is out of order (refused), s.',
+              min=0.0, max=1e6),
 )
 
 
@@ -102,6 +106,7 @@ class CostMapNode(Node):
         self.tolerance_m = p.geometry_tolerance_m
         self.publish_on_grid = p.publish_on_grid
         self.frame_id = p.frame_id
+        self.stamp_guard = StampGuard(p.restart_jump_s)
         if len(p.theta_max) != 3 or min(p.theta_max) <= 0.0:
             raise ParameterError("parameter 'theta_max' refused: three positive values expected")
         self.settings = CostModelSettings(
@@ -152,6 +157,15 @@ class CostMapNode(Node):
             log.error(f'observed grid refused: values outside -1..100 (min {data.min()}, max '
                       f'{data.max()}){KEEPING}', throttle_duration_sec=THROTTLE_S)
             return None
+        stamp_s = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        verdict = self.stamp_guard.check(stamp_s)
+        if verdict == 'out_of_order':
+            log.warning(f'observed grid refused: stamp {stamp_s:.3f} s is older than the last '
+                        f'accepted {self.stamp_guard.last_s:.3f} s (out of order){KEEPING}',
+                        throttle_duration_sec=THROTTLE_S)
+            return None
+        if verdict == 'time_reset':
+            log.info(f'observed grid: time jumped back to {stamp_s:.3f} s: sim restart')
         return data.reshape(g.height, g.width).copy()
 
     def on_grid(self, msg: OccupancyGrid) -> None:

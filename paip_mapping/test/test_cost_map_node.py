@@ -86,8 +86,12 @@ def test_bad_grids_are_refused_and_the_last_good_map_stays(ros_graph):
     grids, pool, maps = start(ros_graph)
     grid, objects = scene()
     pool.publish(objects)
-    grids.publish(grid_msg(grid))
+    first = grid_msg(grid)
+    first.header.stamp.sec = 10
+    grids.publish(first)
     good = maps.wait_for(count=1, timeout=30.0, predicate=has_expected_cells)[-1]
+    older = grid_msg(np.zeros_like(grid))
+    older.header.stamp.sec, older.header.stamp.nanosec = 9, 500_000_000
     too_small = grid_msg(np.zeros((50, 50), np.int8))
     too_small.info.width = too_small.info.height = 50
     coarse = grid_msg(np.zeros_like(grid))
@@ -95,9 +99,12 @@ def test_bad_grids_are_refused_and_the_last_good_map_stays(ros_graph):
     short = grid_msg(np.zeros_like(grid))
     short.data = short.data[:-1]
     out_of_range = grid_msg(np.where(grid == 100, 120, 0).astype(np.int8))
+    for bad in (too_small, coarse, short, out_of_range):
+        bad.header.stamp.sec = 11
     node = ros_graph._processes[0]
-    for bad, says in ((too_small, 'geometry 50x50'), (coarse, 'res 0.010000'),
-                      (short, '9999 cells'), (out_of_range, 'values outside -1..100')):
+    for bad, says in ((older, 'out of order'), (too_small, 'geometry 50x50'),
+                      (coarse, 'res 0.010000'), (short, '9999 cells'),
+                      (out_of_range, 'values outside -1..100')):
         # refusals of one kind are throttled (2 s): resend until this one is logged
         ros_graph.wait_until(lambda bad=bad, says=says: resent(grids, bad)
                              and says in node.output(), 30.0,

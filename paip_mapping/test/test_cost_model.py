@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from paip_mapping import cost_values as cv
-from paip_mapping.cost_model import (CostModelSettings, GridGeometry, PoolObject,
+from paip_mapping.cost_model import (CostModelSettings, GridGeometry, PoolObject, StampGuard,
                                      build_cost_map)
 
 GEOMETRY = GridGeometry(0.30, 0.05, 0.0055, 100, 100)
@@ -115,3 +115,9 @@ def test_where_two_objects_reach_one_blob_the_higher_cost_wins():
     cost = build_cost_map(observed, predicted, [cheap, costly], GEOMETRY).cost
     assert cost[15, 12] == 1 and cost[15, 37] == cv.cost_from_d(0.75)
     assert set(np.unique(cost[10:20, 10:40])) == {1, cv.cost_from_d(0.75)}
+
+
+def test_stamp_guard_refuses_out_of_order_and_accepts_a_restart():
+    guard = StampGuard(restart_jump_s=1.0)
+    assert [guard.check(t) for t in (5.0, 5.0, 5.5, 5.2, float('nan'), 0.1, 0.2)] == [
+        'ok', 'ok', 'ok', 'out_of_order', 'bad_stamp', 'time_reset', 'ok']
