@@ -103,3 +103,17 @@ def test_domains_are_isolated(ros_graph):
     finally:
         stranger.send_signal(signal.SIGINT)
         stranger.wait(timeout=10)
+
+
+def test_paip_run_starts_an_installed_node(ros_graph):
+    from rosgraph_msgs.msg import Clock
+    from rclpy.qos import qos_profile_sensor_data
+
+    bridge = ros_graph.start_command(
+        [str(PAIP), 'run', 'paip_sim_bridge', 'sim_bridge', '--ros-args', '-p',
+         'object_count:=1', '-p', 'proximity_rays:=32'], 'paip_run_sim_bridge')
+    clock = ros_graph.subscribe(Clock, '/clock', qos_profile_sensor_data)
+    ticks = clock.wait_for(count=5, timeout=60.0)
+    assert ticks[-1].clock.sec * 10**9 + ticks[-1].clock.nanosec > 0
+    assert bridge.stop(signal.SIGINT) == 0
+    assert 'Traceback' not in bridge.output()
