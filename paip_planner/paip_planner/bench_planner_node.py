@@ -1,11 +1,11 @@
 """Replan rate (sim time) and cost-map-to-plan latency of the running interactive_planner.
 
 Starts the installed node on an isolated graph (the test harness's RosGraph, its own domain),
-publishes /clock at real-time factor 1, the end effector, a goal, and every ``--switch-s`` a cost
-map that alternates between two walls whose gaps lie on opposite sides. Latency is the wall time
-from publishing a map to receiving the first plan that passes that map's gap (exactly clear on
-it and not on the other); the rate is the node's own replan_rate_hz (replans per sim second).
-Targets: >= 49 Hz, <= 40 ms.
+publishes /clock at 240 Hz (as the bridge: one per physics step) at real-time factor 1, the end
+effector, a goal, and every ``--switch-s`` a cost map that alternates between two walls whose
+gaps lie on opposite sides. Latency is the wall time from publishing a map to receiving the
+first plan that passes that map's gap (exactly clear on it and not on the other); the rate is
+the node's own replan_rate_hz (replans per sim second). Targets: >= 49 Hz, <= 40 ms.
 """
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def main(argv: list[str] | None = None) -> int:
                 msg = Clock()
                 msg.clock.sec, msg.clock.nanosec = divmod(ns, 1_000_000_000)
                 clock_pub.publish(msg)
-            graph.node.create_timer(0.002, tick)
+            graph.node.create_timer(1.0 / 240.0, tick)  # as the bridge: one /clock a step
             state = {'sent': None, 'top': None, 'latencies': []}
             lock = threading.Lock()
 

@@ -3,7 +3,9 @@
 Subscriptions only store the latest input; a timer on the node clock (so /clock when
 use_sim_time is true) wakes a worker thread that plans with planning_core and publishes
 /paip/plan, /paip/planner/stats and /paip/motion_intent. Planning therefore never blocks the
-executor: subscriptions and the Reach action keep flowing while OMPL runs. A tick that arrives
+executor: subscriptions and the Reach action keep flowing while OMPL runs. The Reach goal is a
+coroutine awaiting a future the worker completes, so a single-threaded executor suffices (one
+Python thread fewer competing for the GIL than a multi-threaded one). A tick that arrives
 while a replan is still running is merged into the next one (the rate stat shows it); a new cost
 map wakes the worker at once, so map-to-plan latency does not wait for the next tick.
 """
@@ -19,8 +21,6 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from paip_msgs.action import Reach
 from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.task import Future
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -92,7 +92,6 @@ class InteractivePlannerNode(Node):
         self.replans = 0
         self.failures = 0
         self.replan_times: deque[float] = deque()
-        reentrant = ReentrantCallbackGroup()
         self.create_subscription(OccupancyGrid, '/paip/cost_map', self._on_cost_map, LATCHED)
         self.create_subscription(Odometry, '/paip/ee_odom', self._on_odom, 10)
         self.create_subscription(PointStamped, '/paip/goal', self._on_goal, 10)
@@ -102,8 +101,7 @@ class InteractivePlannerNode(Node):
         self.intent_pub = self.create_publisher(MotionIntent, '/paip/motion_intent', 10)
         self.action = ActionServer(self, Reach, '/paip/reach', self._execute_reach,
                                    goal_callback=self._on_reach_goal,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
-                                   callback_group=reentrant)
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT)
         self.create_timer(1.0 / self.p.replan_rate_hz, self.wake.set)
         self.worker = threading.Thread(target=self._worker, name='planner', daemon=True)
         self.worker.start()
@@ -332,8 +330,7 @@ class InteractivePlannerNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run paip_planner interactive_planner``."""
-    return run_node(InteractivePlannerNode, args,
-                    executor_factory=lambda: MultiThreadedExecutor(num_threads=2))
+    return run_node(InteractivePlannerNode, args)
 
 
 if __name__ == '__main__':

@@ -167,9 +167,11 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
 
     # a reachable goal with feedback, then canceled
     far = ORIGIN + np.array([60.5, 90.5]) * RES
+    feedback.clear()
     handle, result = send(far, want_handle=True)
-    ros_graph.wait_until(lambda: len(feedback) > 2, 10.0, 'Reach feedback')
-    assert feedback[-1].feedback.distance_m == pytest.approx(np.linalg.norm(far - START_XY))
+    expected = np.linalg.norm(far - START_XY)
+    ros_graph.wait_until(lambda: any(abs(f.feedback.distance_m - expected) < 1e-6
+                                     for f in feedback), 10.0, 'Reach feedback')
     assert feedback[-1].feedback.mode == MotionIntent.MOTION
     handle.cancel_goal_async()
     ros_graph.wait_until(result.done, 10.0, 'the canceled goal to end')
