@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from nav_msgs.msg import OccupancyGrid
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_msgs.msg import ObjectArray
@@ -117,7 +118,14 @@ class CostMapNode(Node):
         weights = Path(p.weights_file) if p.weights_file else default_weights(p.network_config)
         if not weights.is_file():
             raise ParameterError(f"parameter 'weights_file' refused: no weights at {weights}")
-        self.predictor = Predictor(load_model(weights), threads=p.inference_threads)
+        try:
+            model = load_model(weights)
+        except Exception as error:  # any unreadable file: torch raises many kinds
+            raise ParameterError(f"parameter 'weights_file' refused: {weights} is not a "
+                                 f'GridTopoNet weights file ({str(error).splitlines()[0]})'
+                                 ) from None
+        self.predictor = Predictor(model, threads=p.inference_threads)
+        self.stamp = Time()
         self.observed: np.ndarray | None = None
         self.predicted: np.ndarray | None = None
         self.objects: list[PoolObject] = []

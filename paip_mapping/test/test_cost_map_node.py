@@ -113,3 +113,13 @@ def test_bad_grids_are_refused_and_the_last_good_map_stays(ros_graph):
         later = maps.wait_for(count=2, timeout=30.0)  # the timer keeps publishing
         assert all(bytes(m.data) == bytes(good.data) for m in later)
     assert node.returncode is None
+
+
+def test_unreadable_weights_are_refused_with_one_clear_line(ros_graph, tmp_path):
+    bad = tmp_path / 'bad.pt'
+    bad.write_text('not weights')
+    node = ros_graph.start_executable('paip_mapping', 'cost_map',
+                                      params={'weights_file': str(bad)})
+    assert node.wait(timeout=60.0) == 2
+    assert "parameter 'weights_file' refused" in node.output()
+    assert 'Traceback' not in node.output()
