@@ -18,7 +18,7 @@
     gate_warmup_samples: 30
     max_consecutive_rejections: 20
     stall_force_n: 21.0
-    stall_samples: 3
+    stall_samples: 6
     confidence_z: 2.0
     reuse_angle_deg: 30.0
     onset_skip_samples: 2

@@ -151,7 +151,7 @@ def summarise(spec, core: PerceptionCore, touch_t, start_t, end_t, max_force, st
     est = obj.estimator
     done_t = est.converge_time_s
     if est.stalled and done_t is None:
-        done_t = end_t
+        done_t = est.stall_time_s if est.stall_time_s is not None else end_t
     line.update(
         estimated_theta=[round(float(v), 4) for v in est.reported_theta()],
         estimated_operable=not est.inoperable, samples=est.samples,

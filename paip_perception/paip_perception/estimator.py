@@ -26,10 +26,11 @@ Design choices (why):
 - A fixed object gives force without motion, which carries no information for least squares.
   It is caught by a capability bound instead: an operable object (k < k_max, c < c_max,
   f < f_max) can never push back with more than k_max dx + c_max dx_dot + f_max. Force above
-  that bound (plus a margin) for a few consecutive samples proves some component is at its
-  limit, so the object is inoperable. The constant term is stall_force_n: f_max + 1 N (21 N)
-  by default, which is sound (no operable object is ever flagged); it needs no estimate at
-  all. It must lie below the force the controller allows, or a fixed object is never proven
+  that bound for stall_samples consecutive raw tactile frames (observe_frame: every frame,
+  not the averaged pairs, since it is a safety check) proves some component is at its limit,
+  so the object is inoperable. The constant term is stall_force_n: f_max + 1 N (21 N) by
+  default, which is sound (no operable object is ever flagged); it needs no estimate at all.
+  It must lie below the force the controller allows, or a fixed object is never proven
   inoperable: with a controller that backs off earlier, set stall_force_n below its limit and
   accept that an object the arm cannot move within its force limit is reported inoperable
   (it is, for that arm).
@@ -58,7 +59,7 @@ class EstimatorConfig:
     trace_conf: float = 100.0
     min_samples: int = 30
     stall_force_n: float = 21.0
-    stall_samples: int = 3
+    stall_samples: int = 6
     confidence_z: float = 2.0
 
 
@@ -85,6 +86,7 @@ class ThetaEstimator:
         self._stall_run = 0
         self.stalled = False
         self.stall_force_n = 0.0
+        self.stall_time_s: float | None = None
         self.converge_time_s: float | None = None
 
     @property
@@ -148,34 +150,41 @@ class ThetaEstimator:
 
     def update(self, dx_m: float, dx_dot_m_s: float, force_n: float,
                stamp_s: float | None = None) -> str:
-        """Feed one interaction pair; return 'used', 'static', 'rejected' or 'stall'."""
-        outcome = self._check_stall(dx_m, dx_dot_m_s, force_n)
+        """Feed one interaction pair; return 'used', 'static' or 'rejected'."""
         if abs(dx_dot_m_s) < self.config.velocity_deadband_m_s:
             self.static += 1
-            return outcome or 'static'
+            return 'static'
         phi = np.array([dx_m, dx_dot_m_s, np.sign(dx_dot_m_s)])
         if not self._gate(phi, force_n):
             self.rejected += 1
-            return outcome or 'rejected'
+            return 'rejected'
         self._rls_step(phi, force_n)
         if stamp_s is not None and self.converge_time_s is None and self.converged:
             self.converge_time_s = stamp_s
-        return outcome or 'used'
+        return 'used'
 
-    def _check_stall(self, dx_m: float, dx_dot_m_s: float, force_n: float) -> str | None:
-        """Capability bound test; sets `stalled` after stall_samples consecutive violations."""
+    def observe_frame(self, dx_m: float, dx_dot_m_s: float, force_n: float,
+                      stamp_s: float | None = None) -> bool:
+        """Capability bound test on one raw contact frame; True when it newly proves a stall.
+
+        Runs on every tactile frame, not on the averaged pairs, because it is a safety check:
+        stall_samples consecutive frames above the bound set `stalled`.
+        """
         k_max, c_max, _ = self.theta_max
         bound = (k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0)
                  + self.config.stall_force_n)
-        if force_n > bound:
-            self._stall_run += 1
-            if self._stall_run >= self.config.stall_samples:
-                self.stalled = True
-                self.stall_force_n = max(self.stall_force_n, force_n)
-                return 'stall'
-        else:
+        if force_n <= bound:
             self._stall_run = 0
-        return None
+            return False
+        self._stall_run += 1
+        if self._stall_run < self.config.stall_samples:
+            return False
+        self.stall_force_n = max(self.stall_force_n, force_n)
+        if self.stalled:
+            return False
+        self.stalled = True
+        self.stall_time_s = stamp_s
+        return True
 
     def _gate(self, phi: np.ndarray, y: float) -> bool:
         """Innovation gate at gate_sigma once warm; reopens after a run of rejections."""

@@ -82,6 +82,8 @@ class _Track:
     since_onset: int = 0
     last_dx_m: float | None = None
     last_point: np.ndarray | None = None
+    frame: tuple[float, float, float] | None = None
+    last_pair_dx_dot: float = 0.0
     window: deque = field(default_factory=deque)
     since_block: int = 0
 
@@ -111,6 +113,8 @@ class InteractionTracker:
             track.in_contact = False
             track.last_dx_m = None
             track.last_point = None
+            track.frame = None
+            track.last_pair_dx_dot = 0.0
             track.window.clear()
             track.since_block = 0
 
@@ -167,7 +171,34 @@ class InteractionTracker:
         elif self.config.velocity_source == 'kinematics':
             v = (weights[:, None] * np.array([c.velocity for c in contacts])).sum(axis=0)
             velocity = float(v[:2] @ n)
-        return self._block(track, stamp_s, dx, velocity, force, point[:2], n), step
+        pair = self._block(track, stamp_s, dx, velocity, force, point[:2], n)
+        if pair is not None:
+            track.last_pair_dx_dot = pair.dx_dot_m_s
+        track.frame = (dx, max(track.last_pair_dx_dot, self._recent_speed(track)), force)
+        return pair, step
+
+    def frame_sample(self, object_id: int) -> tuple[float, float, float] | None:
+        """The latest frame of an object in contact, (dx, dx_dot, F), for the stall test.
+
+        dx_dot is the larger of the last pair's and a 4-frame slope: the stall bound grows
+        with dx_dot, so erring high never flags a moving object by mistake.
+        """
+        track = self._tracks.get(object_id)
+        if track is None or not track.in_contact:
+            return None
+        return track.frame
+
+    @staticmethod
+    def _recent_speed(track: _Track) -> float:
+        """Slope of dx over the last 4 frames (0 with fewer)."""
+        rows = list(track.window)[-4:]
+        if len(rows) < 4:
+            return 0.0
+        t = np.array([r[0] for r in rows])
+        x = np.array([r[1] for r in rows])
+        tc = t - t.mean()
+        denom = float(tc @ tc)
+        return float(tc @ (x - x.mean())) / denom if denom > 0 else 0.0
 
     def _block(self, track: _Track, stamp_s: float, dx: float, velocity: float, force: float,
                contact_xy: np.ndarray, n: np.ndarray) -> InteractionPair | None:
@@ -233,5 +264,7 @@ class InteractionTracker:
         track.since_onset = 0
         track.last_dx_m = None
         track.last_point = None
+        track.frame = None
+        track.last_pair_dx_dot = 0.0
         track.window.clear()
         track.since_block = 0

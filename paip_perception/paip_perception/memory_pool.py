@@ -47,7 +47,7 @@ class PoolObject:
     """One object: surface points, theta estimate and state."""
 
     id: int
-    points: np.ndarray
+    _points: np.ndarray
     estimator: ThetaEstimator
     touched: bool = False
     modelled_latched: bool = False
@@ -55,6 +55,19 @@ class PoolObject:
     last_seen_s: float = 0.0
     contact_count: int = 0
     displacement: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    _hull: np.ndarray | None = field(default=None, repr=False)
+    _version: int = 0
+    _hull_version: int = -1
+
+    @property
+    def points(self) -> np.ndarray:
+        """Surface points in world (N, 2); assigning a new array invalidates the hull."""
+        return self._points
+
+    @points.setter
+    def points(self, value: np.ndarray) -> None:
+        self._points = value
+        self._version += 1
 
     @property
     def state(self) -> int:
@@ -66,8 +79,11 @@ class PoolObject:
         return ESTIMATING if self.touched else UNMODELLED
 
     def footprint(self) -> np.ndarray:
-        """Convex hull of the surface points, counter-clockwise (M, 2)."""
-        return convex_hull(self.points)
+        """Convex hull of the surface points, counter-clockwise (M, 2), cached per point set."""
+        if self._hull_version != self._version:
+            self._hull = convex_hull(self._points)
+            self._hull_version = self._version
+        return self._hull
 
     def centroid(self) -> np.ndarray:
         """Area centroid of the footprint."""
@@ -110,10 +126,57 @@ class MemoryPool:
             return stats
         keep = (pts[:, 2] > self.config.shelf_hit_max_z_m) & self.object_points(pts[:, :2])
         stats['structure_hits'] += int((~keep).sum())
-        for xy in pts[keep, :2]:
+        hits = pts[keep, :2]
+        stats['object_hits'] += len(hits)
+        for xy in self._add_unambiguous(hits, scan.stamp_s):
             self._add_hit(xy, scan.stamp_s)
-            stats['object_hits'] += 1
         return stats
+
+    def _add_unambiguous(self, hits: np.ndarray, stamp_s: float) -> np.ndarray:
+        """Add, in one pass, the hits near exactly one object; return the others.
+
+        One distance matrix per scan instead of a loop over hits and objects; the hits near no
+        object (new objects) or near several (merges) go through the sequential path.
+        """
+        if len(hits) == 0 or not self.objects:
+            return hits
+        objs = list(self.objects.values())
+        near = np.empty((len(hits), len(objs)), dtype=bool)
+        nearest = np.empty((len(hits), len(objs)))
+        for j, obj in enumerate(objs):
+            d = np.linalg.norm(hits[:, None, :] - obj.points[None, :, :], axis=2).min(axis=1)
+            nearest[:, j] = d
+            near[:, j] = d <= self.config.cluster_radius_m
+        count = near.sum(axis=1)
+        grown = []
+        for j, obj in enumerate(objs):
+            mine = (count == 1) & near[:, j]
+            if not mine.any():
+                continue
+            obj.last_seen_s = stamp_s
+            fresh = hits[mine & (nearest[:, j] >= self.config.point_resolution_m)]
+            if len(fresh):
+                res = max(self.config.point_resolution_m, 1e-6)
+                _, first = np.unique(np.floor(fresh / res), axis=0, return_index=True)
+                fresh = fresh[np.sort(first)]
+                self._append_points(obj, fresh)
+                grown.append((obj.id, fresh))
+        for oid, fresh in grown:
+            if oid not in self.objects:
+                continue
+            bridged = [other.id for other in self.objects.values() if other.id != oid
+                       and np.linalg.norm(fresh[:, None, :] - other.points[None, :, :],
+                                          axis=2).min() <= self.config.cluster_radius_m]
+            if bridged:
+                self._merge([oid, *bridged])
+        return hits[count != 1]
+
+    def _append_points(self, obj: PoolObject, xy: np.ndarray) -> None:
+        """Append points and keep the newest max_points_per_object."""
+        obj.points = np.vstack([obj.points, xy])
+        cap = self.config.max_points_per_object
+        if len(obj.points) > cap:
+            obj.points = obj.points[-cap:]
 
     def carve(self, scan: ProximityScan) -> int:
         """Remove object points that a ray of this scan passed clearly through.
@@ -134,23 +197,36 @@ class MemoryPool:
             return 0
         origins, dirs = origins[flat], dirs[flat] / norms[flat, None]
         ends = scan.ranges[flat] * norms[flat]
+        objs = list(self.objects.values())
+        sizes = [len(o.points) for o in objs]
+        pts = np.vstack([o.points for o in objs])
+        # only points inside the box the rays sweep can be carved (rays are a few cm long)
+        lo = np.minimum(origins, origins + dirs * ends[:, None]).min(axis=0) - 1e-3
+        hi = np.maximum(origins, origins + dirs * ends[:, None]).max(axis=0) + 1e-3
+        candidate = np.flatnonzero(((pts >= lo) & (pts <= hi)).all(axis=1))
+        if len(candidate) == 0:
+            return 0
+        rel = pts[None, candidate, :] - origins[:, None, :]
+        along = rel[..., 0] * dirs[:, None, 0] + rel[..., 1] * dirs[:, None, 1]
+        across = np.abs(rel[..., 0] * dirs[:, None, 1] - rel[..., 1] * dirs[:, None, 0])
+        hit = ((along > 0.0) & (along < ends[:, None] - self.config.carve_margin_m)
+               & (across < self.config.carve_radius_m)).any(axis=0)
+        if not hit.any():
+            return 0
+        gone_all = np.zeros(len(pts), dtype=bool)
+        gone_all[candidate[hit]] = True
         carved = 0
-        for obj in list(self.objects.values()):
-            rel = obj.points[None, :, :] - origins[:, None, :]
-            along = np.einsum('rpk,rk->rp', rel, dirs)
-            across = np.abs(rel[..., 0] * dirs[:, None, 1] - rel[..., 1] * dirs[:, None, 0])
-            through = ((along > 0.0) & (along < ends[:, None] - self.config.carve_margin_m)
-                       & (across < self.config.carve_radius_m))
-            gone = through.any(axis=0)
+        for obj, gone in zip(objs, np.split(gone_all, np.cumsum(sizes)[:-1])):
             if not gone.any():
                 continue
-            carved += int(gone.sum())
             if gone.all():
                 if obj.touched:
                     continue
+                carved += int(gone.sum())
                 self.tracker.forget(obj.id)
                 del self.objects[obj.id]
                 continue
+            carved += int(gone.sum())
             obj.points = obj.points[~gone]
         return carved
 
@@ -197,10 +273,7 @@ class MemoryPool:
         obj.last_seen_s = stamp_s
         if np.min(np.linalg.norm(obj.points - xy, axis=1)) < self.config.point_resolution_m:
             return
-        obj.points = np.vstack([obj.points, xy])
-        cap = self.config.max_points_per_object
-        if len(obj.points) > cap:
-            obj.points = obj.points[-cap:]
+        self._append_points(obj, np.asarray(xy, float).reshape(1, 2))
 
     # ----------------------------------------------------------------- contact
     def add_contacts(self, frame: TactileFrame, ee: EeState | None,
@@ -231,6 +304,9 @@ class MemoryPool:
             if shift.any():
                 obj.points = obj.points + shift
                 obj.displacement = obj.displacement + shift
+            sample = self.tracker.frame_sample(oid)
+            if sample is not None and obj.estimator.observe_frame(*sample, frame.stamp_s):
+                results.append((oid, pair, 'stall'))
             if pair is None:
                 results.append((oid, None, 'transient'))
                 continue

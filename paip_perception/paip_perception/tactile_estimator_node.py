@@ -57,7 +57,8 @@ PARAMS = [
               'Constant term of the stall bound k_max dx + c_max dx_dot + this: force above it'
               ' proves the object inoperable. Keep below the controller force limit, N.',
               0.5, 1000.0),
-    ParamSpec('stall_samples', 3, 'Consecutive pairs above the stall bound to flag.', 1, 10000),
+    ParamSpec('stall_samples', 6, 'Consecutive tactile frames above the stall bound.',
+              1, 10000),
     ParamSpec('confidence_z', 2.0, 'z of the lower bound that proves a limit before converging.',
               0.0, 10.0),
     ParamSpec('reuse_angle_deg', 30.0, 'A re-touch within this angle keeps the dx reference.',
@@ -211,7 +212,10 @@ class TactileEstimatorNode(Node):
                     for e in msg.elements]
         frame, reasons = check_tactile(stamp, elements, self.workspace)
         self._warn('tactile', reasons)
-        self.core.on_tactile(frame)
+        results = self.core.on_tactile(frame)
+        if any(outcome == 'stall' for _, _, outcome in results):
+            self.get_logger().info('object proven inoperable (stall bound): publishing now')
+            self.publish()
 
     def on_proximity(self, msg: ProximityArray) -> None:
         """Rays into the grid and the pool."""

@@ -15,7 +15,12 @@ THETAS = [(120.0, 15.0, 3.0), (20.0, 20.0, 0.5), (350.0, 100.0, 15.0), (50.0, 30
 
 
 def run(est: ThetaEstimator, data) -> list[str]:
-    return [est.update(x, v, f, t) for t, x, v, f in zip(*data)]
+    """Each sample as a raw frame (stall test) and as a pair (least squares)."""
+    out = []
+    for t, x, v, f in zip(*data):
+        stalled = est.observe_frame(x, v, f, t)
+        out.append('stall' if stalled else est.update(x, v, f, t))
+    return out
 
 
 @pytest.mark.parametrize('theta', THETAS)
@@ -74,9 +79,10 @@ def test_fixed_object_flagged_inoperable_before_the_force_limit():
     t, x, v, f = fixed_object_push(240.0, 40.0, 1.0, np.random.default_rng(5))
     flagged_at = None
     for ti, xi, vi, fi in zip(t, x, v, f):
-        if est.update(xi, vi, fi, ti) == 'stall':
+        if est.observe_frame(xi, vi, fi, ti):
             flagged_at = fi
             break
+        est.update(xi, vi, fi, ti)
     assert flagged_at is not None and flagged_at < 23.0
     assert est.inoperable and est.modelled and est.cost() == 1.0
     assert est.reported_theta()[2] >= est.config.theta_max[2]
@@ -88,7 +94,9 @@ def test_heavy_but_operable_object_is_not_flagged_while_breaking_away():
     est = ThetaEstimator()
     ramp = np.linspace(0, 18.0, 120)
     for i, fi in enumerate(ramp):
-        est.update(rng.normal(0, 2e-4), rng.normal(0, 1e-3), fi + rng.normal(0, 0.2), i / 240)
+        x, v, f = rng.normal(0, 2e-4), rng.normal(0, 1e-3), fi + rng.normal(0, 0.2)
+        assert not est.observe_frame(x, v, f, i / 240)
+        est.update(x, v, f, i / 240)
     run(est, synthetic_push(np.array([100.0, 20.0, 18.0]), PushProfile(), rng))
     assert not est.stalled and not est.inoperable
     np.testing.assert_allclose(est.theta, [100.0, 20.0, 18.0], rtol=0.10)

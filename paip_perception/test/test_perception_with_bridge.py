@@ -1,11 +1,11 @@
 """tactile_estimator in the real loop: sim_bridge (lockstep) + impedance_controller.
 
 All three start from their installed executables. The arm pushes straight ahead (+y) from its
-home pose in stop-and-go legs of 4 cm (the controller accelerates and brakes at every leg,
-which varies the push speed, so c and f separate), once against a light movable box and once
-against a fixed one. The skin force noise is 0.2 N (the bridge's tactile_noise_n). The
-controller is given force_limit_n = 35 N and max_planar_force_n = 35 N, above theta_max's
-f = 20 N, so that a fixed object can be proven inoperable by force (see estimator.py).
+home pose, against a light movable box in stop-and-go legs of 4 cm (the controller
+accelerates and brakes at every leg, which varies the push speed, so c and f separate), and
+against a fixed box in one continuous leg. The skin force noise is 0.2 N (the bridge's
+tactile_noise_n). The controller is given force_limit_n = 35 N and max_planar_force_n =
+35 N, above theta_max's f = 20 N, so that a fixed object can be proven inoperable by force (see estimator.py).
 Judged against /paip/sim/ground_truth: the pool classifies each box correctly, and the light
 box's theta is within 25 % for every component the push excites (k always; c and f when
 their posterior std is below 10 % of the true value).
@@ -77,10 +77,10 @@ def pool_object(msg):
     return max(touched, key=lambda o: o.sample_count) if touched else None
 
 
-def push_legs(ros_graph, topics, stop=None, leg_timeout_s=6.0):
+def push_legs(ros_graph, topics, stop=None, leg_timeout_s=6.0, legs=LEG_ENDS_Y):
     """Drive the plan leg by leg; each leg ends on arrival, on stop(), or after the timeout."""
     pub = ros_graph.publisher(Path, '/paip/plan')
-    for end_y in LEG_ENDS_Y:
+    for end_y in legs:
         odom = topics['odom'].latest
         start_t = stamp_s(odom)
         y0 = odom.pose.pose.position.y
@@ -126,7 +126,8 @@ def test_fixed_box_is_flagged_inoperable_before_the_force_limit(ros_graph):
         obj = pool_object(topics['objects'].latest)
         return obj is not None and not obj.operable
 
-    push_legs(ros_graph, topics, stop=flagged)
+    # one continuous leg: the reference runs on into the box, the force ramps up steadily
+    push_legs(ros_graph, topics, stop=flagged, leg_timeout_s=15.0, legs=[0.40])
     msgs = topics['objects'].wait_for(1, timeout=30.0, predicate=lambda m: pool_object(m)
                                       is not None and not pool_object(m).operable)
     first = msgs[0]
@@ -136,4 +137,5 @@ def test_fixed_box_is_flagged_inoperable_before_the_force_limit(ros_graph):
     assert obj.state == InteractionObject.MODELLED and obj.operational_cost == 1.0
     before = [e.normal_force_n for m in topics['tactile'].messages
               if stamp_s(m) <= stamp_s(first) for e in m.elements]
+    print(f'peak skin force before the inoperable flag: {max(before, default=0.0):.1f} N')
     assert before and max(before) < FORCE_LIMIT_N
