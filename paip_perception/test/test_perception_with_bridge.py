@@ -5,7 +5,8 @@ home pose, against a light movable box in stop-and-go legs of 4 cm (the controll
 accelerates and brakes at every leg, which varies the push speed, so c and f separate), and
 against a fixed box in one continuous leg. The skin force noise is 0.2 N (the bridge's
 tactile_noise_n). The controller is given force_limit_n = 35 N and max_planar_force_n =
-35 N, above theta_max's f = 20 N, so that a fixed object can be proven inoperable by force (see estimator.py).
+35 N, above theta_max's f = 20 N, so that a fixed object can be proven inoperable by force
+(see estimator.py).
 Judged against /paip/sim/ground_truth: the pool classifies each box correctly, and the light
 box's theta is within 25 % for every component the push excites (k always; c and f when
 their posterior std is below 10 % of the true value).
