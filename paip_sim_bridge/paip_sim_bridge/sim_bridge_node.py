@@ -38,9 +38,10 @@ PARAMS = [
     ParamSpec('gui', False, 'Show the PyBullet GUI (needs a display); false runs DIRECT.',
               read_only=True),
     ParamSpec('mode', 'paced', 'paced: step at real_time_factor; lockstep: after each published '
-              'state wait for the effort command that answers it.',
+              'state wait for the effort command that answers it, and (real_time_factor > 0) '
+              'never run ahead of real_time_factor.',
               choices=MODES),
-    ParamSpec('real_time_factor', 1.0, 'Paced mode: sim seconds per wall second; 0 = as fast '
+    ParamSpec('real_time_factor', 1.0, 'Sim seconds per wall second at most; 0 = as fast '
               'as possible.', min=0.0, max=100.0),
     ParamSpec('lockstep_timeout_s', 0.5, 'Lockstep: wall time to wait for a command before '
               'stepping once with the safe hold.', min=0.001, max=60.0),
@@ -135,6 +136,7 @@ class SimBridgeNode(Node):
         self._gt_every = _every(self.p.ground_truth_rate_hz, hz)
         self._was_holding = True
         self._answered = False
+        self._step_pending = False
         self._published_wall = time.monotonic()
         self._pace_origin()
         self.publish_state(full=True)
@@ -236,9 +238,11 @@ class SimBridgeNode(Node):
             self.pub_episode.publish(messages.episode(t, b.episode()))
         self._event_count = len(events)
         self._answered = False
+        self._step_pending = False
         self._published_wall = time.monotonic()
 
     _event_count = 0
+    _step_pending = False
 
     def _step_and_publish(self) -> None:
         before = len(self.bridge.episode_tracker.events)
@@ -251,9 +255,28 @@ class SimBridgeNode(Node):
             self.get_logger().warn(f'catastrophic event: {event}')
         self.publish_state()
 
+    def _behind_schedule(self) -> float:
+        """Steps the simulation is behind real_time_factor (inf when unpaced)."""
+        rtf = self.p.real_time_factor
+        if rtf <= 0.0:
+            return float('inf')
+        due = (time.monotonic() - self._wall0) * rtf * self.p.physics_hz
+        behind = due - (self.bridge.steps - self._step0)
+        if behind > MAX_LAG_S * self.p.physics_hz:  # a slow spell is not made up in a burst
+            self._pace_origin()
+            return 1.0
+        return behind
+
     def _on_timer(self) -> None:
         if self.p.mode == 'lockstep':
-            if time.monotonic() - self._published_wall > self.p.lockstep_timeout_s:
+            # Paced lockstep: an answered step waits here while the sim is ahead of real time,
+            # so the loop runs at real_time_factor when the machine keeps up, and slower (never
+            # with stale torques) when it does not.
+            if self._answered and self._step_pending and self._behind_schedule() >= 1.0:
+                self._step_pending = False
+                self._step_and_publish()
+            elif (not self._answered
+                  and time.monotonic() - self._published_wall > self.p.lockstep_timeout_s):
                 self.get_logger().warn('lockstep: no command answered the last state within '
                                        f'{self.p.lockstep_timeout_s} s, stepping with the hold',
                                        throttle_duration_sec=WARN_THROTTLE_S)
@@ -261,15 +284,9 @@ class SimBridgeNode(Node):
                 self._step_and_publish()
             return
         start = time.monotonic()
-        rtf = self.p.real_time_factor
         while time.monotonic() - start < MAX_BURST_WALL_S:
-            if rtf > 0.0:
-                due = (time.monotonic() - self._wall0) * rtf * self.p.physics_hz
-                behind = due - (self.bridge.steps - self._step0)
-                if behind < 1.0:
-                    return
-                if behind > MAX_LAG_S * self.p.physics_hz:
-                    self._pace_origin()
+            if self._behind_schedule() < 1.0:
+                return
             self._step_and_publish()
 
     # ------------------------------------------------------------------ callbacks
@@ -300,7 +317,10 @@ class SimBridgeNode(Node):
                                    throttle_duration_sec=WARN_THROTTLE_S)
         if self.p.mode == 'lockstep' and not self._answered:
             self._answered = True
-            self._step_and_publish()
+            if self._behind_schedule() >= 1.0:
+                self._step_and_publish()
+            else:
+                self._step_pending = True  # the timer steps once real time catches up
 
     def _on_load(self, request: LoadScenario.Request, response: LoadScenario.Response
                  ) -> LoadScenario.Response:
