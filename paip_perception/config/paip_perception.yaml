@@ -35,6 +35,7 @@
     shelf_hit_max_z_m: 0.005
     carve_radius_m: 0.003
     carve_margin_m: 0.01
+    sweep_max_z_m: 0.14
     unmodelled_prior_cost: 0.5
     restart_jump_s: 1.0
     warn_throttle_s: 2.0

@@ -83,6 +83,7 @@ class _Track:
     last_dx_m: float | None = None
     last_point: np.ndarray | None = None
     frame: tuple[float, float, float] | None = None
+    recent: deque = field(default_factory=deque)
     last_pair_dx_dot: float = 0.0
     window: deque = field(default_factory=deque)
     since_block: int = 0
@@ -114,6 +115,7 @@ class InteractionTracker:
             track.last_dx_m = None
             track.last_point = None
             track.frame = None
+            track.recent.clear()
             track.last_pair_dx_dot = 0.0
             track.window.clear()
             track.since_block = 0
@@ -174,14 +176,23 @@ class InteractionTracker:
         pair = self._block(track, stamp_s, dx, velocity, force, point[:2], n)
         if pair is not None:
             track.last_pair_dx_dot = pair.dx_dot_m_s
-        track.frame = (dx, max(track.last_pair_dx_dot, self._recent_speed(track)), force)
+        track.recent.append((stamp_s, dx, force))
+        if len(track.recent) > 8:
+            track.recent.popleft()
+        last_two = list(track.recent)[-2:]
+        track.frame = (float(np.mean([r[1] for r in last_two])),
+                       max(track.last_pair_dx_dot, self._recent_speed(track)),
+                       float(np.mean([r[2] for r in last_two])))
         return pair, step
 
     def frame_sample(self, object_id: int) -> tuple[float, float, float] | None:
         """The latest frame of an object in contact, (dx, dx_dot, F), for the stall test.
 
-        dx_dot is the larger of the last pair's and a 4-frame slope: the stall bound grows
-        with dx_dot, so erring high never flags a moving object by mistake.
+        dx and F are means of the last two frames: the contact chatters at the Nyquist rate
+        (against a fixed box the force alternated between about 13 and 30 N on successive
+        240 Hz frames), which would keep any run of single frames from lasting. dx_dot is the
+        larger of the last pair's and an 8-frame slope: the stall bound grows with dx_dot, so
+        erring high never flags a moving object by mistake.
         """
         track = self._tracks.get(object_id)
         if track is None or not track.in_contact:
@@ -190,9 +201,9 @@ class InteractionTracker:
 
     @staticmethod
     def _recent_speed(track: _Track) -> float:
-        """Slope of dx over the last 4 frames (0 with fewer)."""
-        rows = list(track.window)[-4:]
-        if len(rows) < 4:
+        """Slope of dx over the last 8 frames (0 with fewer)."""
+        rows = list(track.recent)
+        if len(rows) < 8:
             return 0.0
         t = np.array([r[0] for r in rows])
         x = np.array([r[1] for r in rows])
@@ -265,6 +276,7 @@ class InteractionTracker:
         track.last_dx_m = None
         track.last_point = None
         track.frame = None
+        track.recent.clear()
         track.last_pair_dx_dot = 0.0
         track.window.clear()
         track.since_block = 0

@@ -40,6 +40,7 @@ class PoolConfig:
     shelf_hit_max_z_m: float = 0.005
     carve_radius_m: float = 0.003
     carve_margin_m: float = 0.01
+    sweep_max_z_m: float = 0.14
 
 
 @dataclass
@@ -184,7 +185,9 @@ class MemoryPool:
         A ray that travels through a stored surface point (within carve_radius_m of it) and
         ends at least carve_margin_m beyond it proves that the surface is no longer there:
         the object was pushed away or slid. This is ray carving as in occupancy mapping; the
-        margin keeps a ray that ends on the same surface from erasing it. Objects left
+        margin keeps a ray that ends on the same surface from erasing it. Only rays starting
+        at most sweep_max_z_m above the shelf carve: higher rays (the wrist and forearm rings)
+        pass over short objects, and in the bridge they carved real objects away. Objects left
         without points are dropped unless they were touched (their estimate is kept).
         """
         if not self.objects or len(scan.ranges) == 0:
@@ -192,7 +195,7 @@ class MemoryPool:
         origins = scan.origins[:, :2]
         dirs = scan.directions[:, :2]
         norms = np.linalg.norm(dirs, axis=1)
-        flat = norms > 0.5
+        flat = (norms > 0.5) & (scan.origins[:, 2] <= self.config.sweep_max_z_m)
         if not flat.any():
             return 0
         origins, dirs = origins[flat], dirs[flat] / norms[flat, None]

@@ -44,7 +44,7 @@ class PerceptionCore:
                  kinematics: ArmKinematics | None = None) -> None:
         self.workspace = workspace
         self.pool = MemoryPool(workspace, pool_config, estimator_config, interaction_config)
-        self.grid = ObservedGrid(workspace)
+        self.grid = ObservedGrid(workspace, sweep_max_z_m=self.pool.config.sweep_max_z_m)
         self.unmodelled_prior_cost = unmodelled_prior_cost
         self.mark_ee_free = mark_ee_free
         self.latest_ee: EeState | None = None

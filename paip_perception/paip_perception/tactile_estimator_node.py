@@ -91,6 +91,9 @@ PARAMS = [
               0.0, 0.1),
     ParamSpec('carve_margin_m', 0.01, 'A ray must end this far beyond a point to carve it, m.',
               0.0, 1.0),
+    ParamSpec('sweep_max_z_m', 0.14,
+              'Only rays starting this low (below the shortest object) sweep free space or'
+              ' carve points; higher rays pass over short objects, m.', -1.0, 2.0),
     ParamSpec('unmodelled_prior_cost', 0.5, 'Operational cost published for UNMODELLED objects.',
               0.0, 1.0),
     ParamSpec('restart_jump_s', 1.0,
@@ -126,7 +129,7 @@ class TactileEstimatorNode(Node):
             self.workspace,
             PoolConfig(p.cluster_radius_m, p.contact_association_m, p.point_resolution_m,
                        p.max_points_per_object, p.wall_margin_m, p.shelf_hit_max_z_m,
-                       p.carve_radius_m, p.carve_margin_m),
+                       p.carve_radius_m, p.carve_margin_m, p.sweep_max_z_m),
             EstimatorConfig(tuple(p.theta_max), p.force_noise_std_n, p.prior_std_scale,
                             p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
                             p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,

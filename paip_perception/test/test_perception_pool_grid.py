@@ -64,6 +64,20 @@ def test_rays_through_a_vanished_surface_carve_it():
     assert len(pool.objects) == 2
 
 
+def test_rays_above_short_objects_neither_carve_nor_sweep_free():
+    """A wrist-ring ray at 0.2 m passes over a 0.16 m box: it proves nothing below it."""
+    core = PerceptionCore(WS)
+    core.on_proximity(scan_at(box_face(0.48, 0.52, 0.30), (0.50, 0.27)))
+    xs = np.linspace(0.48, 0.52, 21)
+    n = len(xs)
+    core.on_proximity(ProximityScan(
+        1.0, np.column_stack([xs, np.full(n, 0.295), np.full(n, 0.20)]),
+        np.tile([0.0, 1.0, 0.0], (n, 1)), np.full(n, 0.05), np.zeros(n, bool), 0.05))
+    assert len(core.pool.objects) == 1 and len(core.pool.sorted_objects()[0].points) >= 10
+    c, r, _ = WS.cells(np.array([[0.50, 0.32]]))
+    assert core.grid_data()[r[0], c[0]] == UNSEEN
+
+
 def test_walls_and_shelf_are_not_objects():
     pool = MemoryPool(WS)
     wall = np.column_stack([np.full(5, WS.min_x_m + 0.001), np.linspace(0.2, 0.25, 5)])
