@@ -60,6 +60,7 @@ class EstimatorConfig:
     min_samples: int = 30
     stall_force_n: float = 21.0
     stall_samples: int = 6
+    stall_max_displacement_m: float = 0.01
     confidence_z: float = 2.0
 
 
@@ -164,12 +165,19 @@ class ThetaEstimator:
         return 'used'
 
     def observe_frame(self, dx_m: float, dx_dot_m_s: float, force_n: float,
-                      stamp_s: float | None = None) -> bool:
+                      moved_m: float = 0.0, stamp_s: float | None = None) -> bool:
         """Capability bound test on one raw contact frame; True when it newly proves a stall.
 
         Runs on every tactile frame, not on the averaged pairs, because it is a safety check:
-        stall_samples consecutive frames above the bound set `stalled`.
+        stall_samples consecutive frames above the bound set `stalled`. Only while the contact
+        has moved at most stall_max_displacement_m from the first touch: the test is for force
+        without displacement; an object that moves is judged by its estimate. Why: operable
+        cylinders that slid sideways 3 to 5 cm pushed back more than the one-dimensional bound
+        along the first push direction allows (6 false flags in 100 benchmark objects).
         """
+        if moved_m > self.config.stall_max_displacement_m:
+            self._stall_run = 0
+            return False
         k_max, c_max, _ = self.theta_max
         bound = (k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0)
                  + self.config.stall_force_n)

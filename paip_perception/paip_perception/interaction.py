@@ -82,7 +82,7 @@ class _Track:
     since_onset: int = 0
     last_dx_m: float | None = None
     last_point: np.ndarray | None = None
-    frame: tuple[float, float, float] | None = None
+    frame: tuple[float, float, float, float] | None = None
     recent: deque = field(default_factory=deque)
     last_pair_dx_dot: float = 0.0
     window: deque = field(default_factory=deque)
@@ -182,11 +182,14 @@ class InteractionTracker:
         last_two = list(track.recent)[-2:]
         track.frame = (float(np.mean([r[1] for r in last_two])),
                        max(track.last_pair_dx_dot, self._recent_speed(track)),
-                       float(np.mean([r[2] for r in last_two])))
+                       float(np.mean([r[2] for r in last_two])),
+                       float(np.linalg.norm(point[:2] - track.ref_point[:2])))
         return pair, step
 
-    def frame_sample(self, object_id: int) -> tuple[float, float, float] | None:
-        """The latest frame of an object in contact, (dx, dx_dot, F), for the stall test.
+    def frame_sample(self, object_id: int) -> tuple[float, float, float, float] | None:
+        """The latest frame of an object in contact, (dx, dx_dot, F, moved), for the stall test.
+
+        moved is the contact's planar distance from the reference point (m).
 
         dx and F are means of the last two frames: the contact chatters at the Nyquist rate
         (against a fixed box the force alternated between about 13 and 30 N on successive

@@ -308,7 +308,8 @@ class MemoryPool:
                 obj.points = obj.points + shift
                 obj.displacement = obj.displacement + shift
             sample = self.tracker.frame_sample(oid)
-            if sample is not None and obj.estimator.observe_frame(*sample, frame.stamp_s):
+            if sample is not None and obj.estimator.observe_frame(*sample,
+                                                                  stamp_s=frame.stamp_s):
                 results.append((oid, pair, 'stall'))
             if pair is None:
                 results.append((oid, None, 'transient'))

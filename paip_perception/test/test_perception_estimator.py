@@ -18,7 +18,7 @@ def run(est: ThetaEstimator, data) -> list[str]:
     """Each sample as a raw frame (stall test) and as a pair (least squares)."""
     out = []
     for t, x, v, f in zip(*data):
-        stalled = est.observe_frame(x, v, f, t)
+        stalled = est.observe_frame(x, v, f, abs(x), stamp_s=t)
         out.append('stall' if stalled else est.update(x, v, f, t))
     return out
 
@@ -79,13 +79,22 @@ def test_fixed_object_flagged_inoperable_before_the_force_limit():
     t, x, v, f = fixed_object_push(240.0, 40.0, 1.0, np.random.default_rng(5))
     flagged_at = None
     for ti, xi, vi, fi in zip(t, x, v, f):
-        if est.observe_frame(xi, vi, fi, ti):
+        if est.observe_frame(xi, vi, fi, abs(xi), stamp_s=ti):
             flagged_at = fi
             break
         est.update(xi, vi, fi, ti)
     assert flagged_at is not None and flagged_at < 23.0
     assert est.inoperable and est.modelled and est.cost() == 1.0
     assert est.reported_theta()[2] >= est.config.theta_max[2]
+
+
+def test_stall_test_only_for_objects_that_have_not_moved():
+    est = ThetaEstimator()
+    for i in range(20):
+        assert not est.observe_frame(0.0, 0.0, 30.0, moved_m=0.05, stamp_s=i / 240)
+    assert not est.stalled
+    assert any(est.observe_frame(0.0, 0.0, 30.0, moved_m=0.002, stamp_s=1 + i / 240)
+               for i in range(20))
 
 
 def test_heavy_but_operable_object_is_not_flagged_while_breaking_away():
@@ -95,7 +104,7 @@ def test_heavy_but_operable_object_is_not_flagged_while_breaking_away():
     ramp = np.linspace(0, 18.0, 120)
     for i, fi in enumerate(ramp):
         x, v, f = rng.normal(0, 2e-4), rng.normal(0, 1e-3), fi + rng.normal(0, 0.2)
-        assert not est.observe_frame(x, v, f, i / 240)
+        assert not est.observe_frame(x, v, f, abs(x), stamp_s=i / 240)
         est.update(x, v, f, i / 240)
     run(est, synthetic_push(np.array([100.0, 20.0, 18.0]), PushProfile(), rng))
     assert not est.stalled and not est.inoperable
