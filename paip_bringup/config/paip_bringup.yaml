@@ -34,6 +34,21 @@ interactive_planner:
   ros__parameters:
     t_conf: 100.0  # the loop's one T_conf: the same as tactile_estimator's trace_conf
 
+# The arm's force capability, perception's stall bound and theta_max must agree, in this order:
+# theta_max f (20 N, the largest friction PaiP pushes) < tactile_estimator stall_force_n (21 N:
+# force above k_max dx + c_max dx_dot + 21 N proves an object inoperable) < the controller's
+# back-off force (0.8 x force_limit_n = 24 N) < its planar spring clamp (25 N, so that a
+# blocked arm does reach the back-off force) < the bridge's damage limit (80 N). With
+# paip_control's own 10 N clamp and 15 N limit the arm never pushes with the 21 N the stall
+# test needs, so an object it cannot move (the water bottle, an object jammed against a fixed
+# one) is never proven inoperable and the planner keeps pushing it (measured in the Fig. 8
+# demo: 50 s of sim time stuck at 8-10 N against the plastic bottle jammed on the fixed box),
+# and operable objects with f in (10, 15] N (the generator draws f ~ U(1, 15)) cannot move.
+impedance_controller:
+  ros__parameters:
+    max_planar_force_n: 25.0
+    force_limit_n: 30.0
+
 # The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
 # `--planner model|simulation` (the runner sets `method`).
 baseline_planner:
@@ -74,7 +89,7 @@ baseline_planner:
       probe_radius_m: 0.03
       probe_speed_m_s: 0.05       # as paip_control moves the arm
       probe_max_force_n: 40.0
-      force_limit_n: 15.0         # paip_control's contact force limit
+      force_limit_n: 30.0         # the loop's contact force limit (impedance_controller)
       inoperable_contact_n: 0.5
       max_tracking_error_m: 0.03
       grace_distance_m: 0.03
