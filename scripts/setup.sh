@@ -29,7 +29,8 @@ build_inputs_hash() {
     [ -f "$f" ] || continue
     echo "$f"
     case "$f" in
-      *.py) [ "$(basename "$f")" = setup.py ] && sha256sum "$f" ;;
+      */setup.py) sha256sum "$f" ;;
+      *.py) ;;
       *) sha256sum "$f" ;;
     esac
   done | sha256sum | cut -d' ' -f1
