@@ -15,4 +15,5 @@
     reach_timeout_s: 120.0        # sim seconds before a Reach goal is aborted
     t_conf: 0.5                   # Tr(P) at or below which an object counts as modelled
     footprint_margin_m: 0.005     # an object lies on the path when within this of it
+    perception_timeout_s: 15.0    # sim s one object may be perceived; then its estimate is used
     seed: 0

@@ -55,6 +55,9 @@ PARAMS = (
               min=0.0, max=1e9),
     ParamSpec('footprint_margin_m', 0.005, 'An object lies on the path within this distance, m.',
               min=0.0, max=0.1),
+    ParamSpec('perception_timeout_s', 15.0,
+              'Sim seconds one object may be perceived before its estimate is used as it is.',
+              min=0.1, max=1e6),
     ParamSpec('seed', 0, 'Seed of the planner optimiser.', min=0, max=2**31 - 1),
 )
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -76,7 +79,8 @@ class InteractivePlannerNode(Node):
         self.planner = GridPlanner(range_cells=self.p.range_cells, cost_weight=self.p.cost_weight,
                                    free_first=self.p.free_first, expected_shape=(n, n),
                                    seed=self.p.seed)
-        self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m)
+        self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
+                                         self.p.perception_timeout_s)
         self.lock = threading.Lock()
         self.wake = threading.Event()
         self.stop = threading.Event()
@@ -227,7 +231,8 @@ class InteractivePlannerNode(Node):
         t0 = time.perf_counter()
         world_path = (self.frame.to_world(self.last_path) if self.last_path is not None
                       else np.zeros((0, 2)))
-        intent = self.intention.update(task, world_path, objects, ee)
+        now_s = self.get_clock().now().nanoseconds * 1e-9
+        intent = self.intention.update(task, world_path, objects, ee, now_s)
         ee_cells = self.frame.to_cells(ee)
         start = self._nearest_traversable(ee_cells)
         result = None

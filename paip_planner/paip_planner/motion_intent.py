@@ -5,10 +5,19 @@ Rules, in order:
 1. The task target inside a modelled inoperable object: UNREACHABLE (with the reason), so the
    node stops instead of spinning. Inside an operable object it stays a MOTION target: the arm
    reaches it by pushing, the planner crossing the object's operable cells.
-2. An object being perceived stays the target until it is modelled (state MODELLED, or
-   ESTIMATING with Tr(P) <= T_conf): no flapping between objects while estimating.
-3. Otherwise the first UNMODELLED / ESTIMATING object (nearest the end effector) whose footprint,
-   grown by a margin, touches the current path becomes the target (PERCEPTION).
+2. An object being perceived stays the target until it is settled: modelled (state MODELLED,
+   or ESTIMATING with Tr(P) <= T_conf), found inoperable, or perceived for longer than
+   perception_timeout_s: no flapping between objects while estimating.
+3. Otherwise the first unsettled object (nearest the end effector) whose footprint, grown by a
+   margin, touches the current path becomes the target (PERCEPTION).
+
+Why an inoperable estimate settles an object: perceiving means pushing it, and pushing an
+inoperable object more than 1 cm is the catastrophe the loop exists to avoid; its cost (1, the
+cost map's 100) already makes the planner go around it. Why a time limit: an object jammed
+against another (or the arm pressing it into a wall) gives force without motion, which carries
+no information, so Tr(P) stays high and the arm would press on for the rest of the episode
+(measured in the Fig. 8 cabinet: 40 s of sim time perceiving the plastic bottle jammed against
+the can). After the limit the current estimate is used as it is.
 4. Otherwise MOTION to the task target; a planner that proves the task target unreachable (not
    connected, goal in an inoperable cell) turns that into UNREACHABLE.
 """
@@ -92,14 +101,22 @@ def polyline_polygon_distance(path: np.ndarray, polygon: np.ndarray) -> float:
 class MotionIntention:
     """Chooses the planning target from the task target, the current path and the memory pool."""
 
-    def __init__(self, t_conf: float, margin_m: float = 0.005):
+    def __init__(self, t_conf: float, margin_m: float = 0.005,
+                 perception_timeout_s: float = float('inf')):
         self.t_conf = t_conf
         self.margin_m = margin_m
+        self.perception_timeout_s = perception_timeout_s
         self.focus_id: int | None = None
+        self._focus_since_s: float | None = None
+        self._timed_out: set[int] = set()
 
     def is_modelled(self, obj: PoolObject) -> bool:
         """Theta is trusted: the pool says MODELLED, or an estimate has Tr(P) <= T_conf."""
         return obj.state == MODELLED or (obj.state == ESTIMATING and obj.trace <= self.t_conf)
+
+    def settled(self, obj: PoolObject) -> bool:
+        """No more perception: modelled, found inoperable, or its perception timed out."""
+        return self.is_modelled(obj) or not obj.operable or obj.id in self._timed_out
 
     def on_path(self, obj: PoolObject, path: np.ndarray) -> bool:
         """Whether the object's footprint (or its centroid, without one) touches the path."""
@@ -108,8 +125,13 @@ class MotionIntention:
         return polyline_polygon_distance(path, obj.centroid[None, :]) <= 2.0 * self.margin_m
 
     def update(self, task_target: np.ndarray, path: np.ndarray,
-               objects: list[PoolObject], ee_xy: np.ndarray | None = None) -> Intent:
-        """The intent for this cycle; ``path`` is the current plan in world xy (may be empty)."""
+               objects: list[PoolObject], ee_xy: np.ndarray | None = None,
+               now_s: float | None = None) -> Intent:
+        """The intent for this cycle; ``path`` is the current plan in world xy (may be empty).
+
+        ``now_s`` (the node clock, sim time) drives perception_timeout_s; without it no
+        perception times out.
+        """
         task_target = np.asarray(task_target, dtype=float)
         for obj in objects:
             if (not obj.operable and self.is_modelled(obj)
@@ -119,16 +141,20 @@ class MotionIntention:
                               f'task target lies inside inoperable object {obj.id}')
         by_id = {obj.id: obj for obj in objects}
         focus = by_id.get(self.focus_id) if self.focus_id is not None else None
-        if focus is not None and not self.is_modelled(focus):
+        if focus is not None and now_s is not None and self._focus_since_s is not None \
+                and now_s - self._focus_since_s > self.perception_timeout_s:
+            self._timed_out.add(focus.id)
+        if focus is not None and not self.settled(focus):
             return Intent(PERCEPTION, focus.centroid.copy(), focus.id,
                           f'perceiving object {focus.id} (Tr(P) = {focus.trace:.3g})')
         self.focus_id = None
         candidates = [obj for obj in objects
-                      if not self.is_modelled(obj) and len(path) > 0 and self.on_path(obj, path)]
+                      if not self.settled(obj) and len(path) > 0 and self.on_path(obj, path)]
         if candidates:
             origin = ee_xy if ee_xy is not None else path[0]
             chosen = min(candidates, key=lambda o: float(np.linalg.norm(o.centroid - origin)))
             self.focus_id = chosen.id
+            self._focus_since_s = now_s
             return Intent(PERCEPTION, chosen.centroid.copy(), chosen.id,
                           f'unmodelled object {chosen.id} lies on the path')
         inside = [obj for obj in objects if point_in_polygon(task_target, obj.footprint)]

@@ -93,3 +93,30 @@ def test_config_file_sets_exactly_the_declared_parameters():
         assert type(value) is type(specs[name].default), name
         if specs[name].min is not None:
             assert specs[name].min <= value <= specs[name].max, name
+
+
+def test_inoperable_estimate_is_never_perceived_again():
+    """Perceiving pushes; an object already found inoperable must be avoided, not pushed."""
+    mi = MotionIntention(t_conf=0.5)
+    cx, cy = on_path_point(0.5)
+    pool = [obj(7, ESTIMATING, cx, cy, trace=50.0)]
+    assert mi.update(TARGET, PATH, pool).mode == PERCEPTION
+    pool = [obj(7, ESTIMATING, cx, cy, trace=50.0, operable=False)]
+    intent = mi.update(TARGET, PATH, pool)
+    assert intent.mode == MOTION and np.allclose(intent.target, TARGET)
+
+
+def test_perception_times_out_on_sim_time_and_is_not_restarted():
+    """A jammed object never converges: after the limit the arm returns to the task."""
+    mi = MotionIntention(t_conf=0.5, perception_timeout_s=10.0)
+    cx, cy = on_path_point(0.5)
+    pool = [obj(7, ESTIMATING, cx, cy, trace=50.0)]
+    assert mi.update(TARGET, PATH, pool, now_s=100.0).mode == PERCEPTION
+    assert mi.update(TARGET, PATH, pool, now_s=109.9).mode == PERCEPTION
+    assert mi.update(TARGET, PATH, pool, now_s=110.1).mode == MOTION
+    assert mi.update(TARGET, PATH, pool, now_s=111.0).mode == MOTION
+    # another unsettled object on the path is still perceived
+    other = on_path_point(0.3)
+    pool.append(obj(8, UNMODELLED, *other))
+    intent = mi.update(TARGET, PATH, pool, now_s=112.0)
+    assert intent.mode == PERCEPTION and intent.object_id == 8
