@@ -56,6 +56,7 @@ class PoolObject:
     last_seen_s: float = 0.0
     contact_count: int = 0
     displacement: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    path_m: float = 0.0
     _hull: np.ndarray | None = field(default=None, repr=False)
     _version: int = 0
     _hull_version: int = -1
@@ -307,7 +308,13 @@ class MemoryPool:
             if shift.any():
                 obj.points = obj.points + shift
                 obj.displacement = obj.displacement + shift
+                obj.path_m += float(np.linalg.norm(shift))
             sample = self.tracker.frame_sample(oid)
+            if sample is not None:
+                # moved: over the object's whole history, since a re-touch in a new direction
+                # starts a new dx reference while the object's spring still holds all of it
+                dx, dx_dot, force, moved = sample
+                sample = (dx, dx_dot, force, max(moved, obj.path_m))
             if sample is not None and obj.estimator.observe_frame(*sample,
                                                                   stamp_s=frame.stamp_s):
                 results.append((oid, pair, 'stall'))
