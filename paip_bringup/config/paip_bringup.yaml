@@ -49,6 +49,10 @@ impedance_controller:
     max_planar_force_n: 25.0
     force_limit_n: 30.0
 
+tactile_estimator:
+  ros__parameters:
+    stall_force_n: 21.0   # theta_max f + 1 N: sound, and below the 24 N back-off force above
+
 # The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
 # `--planner model|simulation` (the runner sets `method`).
 baseline_planner:

@@ -8,6 +8,12 @@ Object physics (true theta by construction): every physics step each movable obj
 planar external force -k (p - p_rest) - c v at its centre of mass, and its friction coefficient
 is mu = f / (m g) against a shelf of friction 1 (Bullet multiplies the two), so that pushing it
 takes F = k dx + c v + f sign(v). Fixed objects are static bodies (mass 0).
+
+Collision margins of the shelf and of movable objects are 0: with Bullet's default margins a
+cylinder (or a convex mesh) pushed at the arm's height (0.1 m) below its friction slid 5 mm at
+5 N and 14 mm at 24 N (its shelf contacts sat inside the footprint, so the push's tipping moment
+rocked it across them), which made an inoperable object "displaced" by any touch; with margin 0
+it holds (0.1 mm at 24 N, test_bridge_core).
 """
 from __future__ import annotations
 
@@ -72,6 +78,8 @@ def create_cabinet(client: int, geometry: CabinetGeometry, visual: bool) -> dict
         body = pb.createMultiBody(0.0, col, vis, basePosition=centre, physicsClientId=client)
         friction = SHELF_FRICTION if name == 'shelf' else WALL_FRICTION
         pb.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=client)
+        if name == 'shelf':
+            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=client)
         bodies[name] = body
     return bodies
 
@@ -147,7 +155,7 @@ def create_object(client: int, spec: ObjectSpec, visual: bool, dynamics: bool) -
         friction = 1.0 if spec.fixed else friction_coefficient(spec)
         if not spec.fixed:
             pb.changeDynamics(body, -1, localInertiaDiagonal=_upright_inertia(spec),
-                              physicsClientId=client)
+                              collisionMargin=0.0, physicsClientId=client)
         pb.changeDynamics(body, -1, lateralFriction=friction, spinningFriction=0.0,
                           rollingFriction=0.0, linearDamping=0.0, angularDamping=0.05,
                           contactStiffness=spec.contact_stiffness,

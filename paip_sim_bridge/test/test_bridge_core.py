@@ -106,6 +106,28 @@ def test_below_friction_nothing_moves(make_bridge):
     assert abs(xs[-1] - 0.45) < 5e-4
 
 
+
+@pytest.mark.parametrize('shape,dims', [('cylinder', [0.049, 0.225]), ('bottle', [0.04, 0.24]),
+                                        ('box', [0.09, 0.09, 0.225])])
+def test_a_push_at_arm_height_below_friction_does_not_displace(make_bridge, shape, dims):
+    """An inoperable object (f above the push) must not creep when the arm pushes it 0.1 m up.
+
+    With Bullet's default collision margins a cylinder slid 14 mm under this push (its shelf
+    contacts sat inside the footprint and the tipping moment rocked it across them), which
+    turned every firm touch of an inoperable cylinder into a catastrophic displacement.
+    """
+    spec = {'shape': shape, 'xy': [0.53, 0.39], 'dims': dims, 'mass_kg': 0.69,
+            'theta': [308.0, 22.3, 36.1], 'fixed': False}
+    bridge = make_bridge(Scenario.from_dict({'objects': [spec], 'targets': FAR_TARGET}))
+    body = bridge.bodies.objects[0]
+    for _ in range(480):
+        position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=bridge.client)
+        pb.applyExternalForce(body, -1, [0.0, 24.0, 0.0], [position[0], position[1] - 0.03, 0.1],
+                              pb.WORLD_FRAME, physicsClientId=bridge.client)
+        bridge.step()
+    position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=bridge.client)
+    assert np.hypot(position[0] - 0.53, position[1] - 0.39) < 1e-3
+
 FRONT = (0.575, 0.19)  # box face 2.8 cm in front of the last link at home
 
 
