@@ -27,6 +27,13 @@ from paip_sim_bridge.scenario import GRAVITY_M_S2, ObjectSpec, Scenario
 
 SHELF_FRICTION = 1.0
 UPRIGHT_INERTIA_KG_M2 = 1.0e4
+# Rotational spring-damper about the world x and y axes that keeps movable objects upright. The
+# huge inertia alone only slows tipping: an arm pressing a tall object at 0.1 m with more than
+# m g r / h (the water bottle of Fig. 8: 8 N) tilts it steadily, and after ~10 s at 23 N the
+# tilted bottle's base lost its grip and it slid 9 mm (an "inoperable object displaced" event).
+# K: 6 N m of tipping moment tilts 0.6 mrad; D critically damps I = 1e4 (2 sqrt(K I)).
+UPRIGHT_STIFFNESS_NM_RAD = 1.0e4
+UPRIGHT_DAMPING_NMS_RAD = 2.0e4
 WALL_FRICTION = 0.2
 COLORS = {'fixed': (0.35, 0.35, 0.38, 1.0), 'operable': (0.25, 0.65, 0.35, 1.0),
           'inoperable': (0.80, 0.30, 0.25, 1.0), 'cabinet': (0.75, 0.65, 0.50, 1.0)}
@@ -191,14 +198,28 @@ class ObjectDynamics:
         self.c = np.array([s.theta[1] for s in movable], dtype=float)
 
     def apply(self) -> None:
-        """Apply -k (p - p_rest) - c v in the shelf plane at each movable object's centre."""
+        """Apply -k (p - p_rest) - c v at each movable object's centre, and the upright torque."""
         for i, body in enumerate(self.bodies):
-            position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=self.client)
-            velocity, _ = pb.getBaseVelocity(body, physicsClientId=self.client)
+            position, orientation = pb.getBasePositionAndOrientation(
+                body, physicsClientId=self.client)
+            velocity, angular = pb.getBaseVelocity(body, physicsClientId=self.client)
             fx = -self.k[i] * (position[0] - self.rest_xy[i, 0]) - self.c[i] * velocity[0]
             fy = -self.k[i] * (position[1] - self.rest_xy[i, 1]) - self.c[i] * velocity[1]
             pb.applyExternalForce(body, -1, [fx, fy, 0.0], position, pb.WORLD_FRAME,
                                   physicsClientId=self.client)
+            pb.applyExternalTorque(body, -1, upright_torque(orientation, angular),
+                                   pb.WORLD_FRAME, physicsClientId=self.client)
+
+
+def upright_torque(orientation: tuple[float, float, float, float],
+                   angular_velocity: tuple[float, float, float]) -> list[float]:
+    """World torque K (z_body x z_world) - D (wx, wy, 0): tilts the object back upright."""
+    x, y, z, w = orientation
+    z_body = (2.0 * (x * z + w * y), 2.0 * (y * z - w * x), 1.0 - 2.0 * (x * x + y * y))
+    # z_body x (0, 0, 1) = (z_body_y, -z_body_x, 0)
+    return [UPRIGHT_STIFFNESS_NM_RAD * z_body[1] - UPRIGHT_DAMPING_NMS_RAD * angular_velocity[0],
+            -UPRIGHT_STIFFNESS_NM_RAD * z_body[0] - UPRIGHT_DAMPING_NMS_RAD * angular_velocity[1],
+            0.0]
 
 
 def yaw_of(orientation: tuple[float, float, float, float]) -> float:

@@ -113,20 +113,24 @@ def test_a_push_at_arm_height_below_friction_does_not_displace(make_bridge, shap
     """An inoperable object (f above the push) must not creep when the arm pushes it 0.1 m up.
 
     With Bullet's default collision margins a cylinder slid 14 mm under this push (its shelf
-    contacts sat inside the footprint and the tipping moment rocked it across them), which
-    turned every firm touch of an inoperable cylinder into a catastrophic displacement.
+    contacts sat inside the footprint and the tipping moment rocked it across them); without
+    the upright torque the tipping moment tilted it steadily until, after ~10 s, its base lost
+    grip and it slid (9 mm, the Fig. 8 water bottle). Either turned a firm, long touch of an
+    inoperable object into a catastrophic displacement. The push is off-centre and lasts 12 s.
     """
     spec = {'shape': shape, 'xy': [0.53, 0.39], 'dims': dims, 'mass_kg': 0.69,
             'theta': [308.0, 22.3, 36.1], 'fixed': False}
     bridge = make_bridge(Scenario.from_dict({'objects': [spec], 'targets': FAR_TARGET}))
     body = bridge.bodies.objects[0]
-    for _ in range(480):
+    for _ in range(240 * 12):
         position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=bridge.client)
-        pb.applyExternalForce(body, -1, [0.0, 24.0, 0.0], [position[0], position[1] - 0.03, 0.1],
+        pb.applyExternalForce(body, -1, [0.0, 24.0, 0.0],
+                              [position[0] + 0.01, position[1] - 0.03, 0.1],
                               pb.WORLD_FRAME, physicsClientId=bridge.client)
         bridge.step()
-    position, _ = pb.getBasePositionAndOrientation(body, physicsClientId=bridge.client)
-    assert np.hypot(position[0] - 0.53, position[1] - 0.39) < 1e-3
+    position, orientation = pb.getBasePositionAndOrientation(body, physicsClientId=bridge.client)
+    assert np.hypot(position[0] - 0.53, position[1] - 0.39) < 2e-3   # the limit is 1 cm
+    assert np.hypot(orientation[0], orientation[1]) < 1e-3   # still upright
 
 FRONT = (0.575, 0.19)  # box face 2.8 cm in front of the last link at home
 
