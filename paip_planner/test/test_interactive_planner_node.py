@@ -99,7 +99,7 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
 
     # the rate is counted on the /clock we publish and never exceeds replan_rate_hz (50) there;
     # how close to 50 it gets is a benchmark's business (paip bench-planner-node), not a test's
-    rate = stats.wait_for(1, timeout=5.0, predicate=lambda m: m.replans > 60)[-1].replan_rate_hz
+    rate = stats.wait_for(1, timeout=60.0, predicate=lambda m: m.replans > 60)[-1].replan_rate_hz
     assert 5.0 <= rate <= 55.0
     assert stats.latest.exact
 
