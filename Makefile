@@ -22,6 +22,7 @@ test: setup
 lint: setup
 	@source env.sh && ruff check .
 
+# The Fig. 8 cabinet, headless: prints what happened, writes out/demo/episode.png, .gif and the
+# bag. DEMO_ARGS="--gui" shows PyBullet's window where a display exists.
 demo: setup
-	@source env.sh && if paip --help | grep -q ' demo '; then paip demo $(DEMO_ARGS); \
-	else echo "make demo: the closed loop has not landed yet (issue 8); see README 'Status'"; fi
+	@source env.sh && paip demo $(DEMO_ARGS)
