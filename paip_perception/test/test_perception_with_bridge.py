@@ -78,23 +78,27 @@ def pool_object(msg):
     return max(touched, key=lambda o: o.sample_count) if touched else None
 
 
-def push_legs(ros_graph, topics, stop=None, leg_timeout_s=6.0, legs=LEG_ENDS_Y):
-    """Drive the plan leg by leg; each leg ends on arrival, on stop(), or after the timeout."""
-    pub = ros_graph.publisher(Path, '/paip/plan')
-    for end_y in legs:
-        odom = topics['odom'].latest
-        start_t = stamp_s(odom)
-        y0 = odom.pose.pose.position.y
-        pub.publish(path_msg([(X, y0), (X, end_y)]))
+def push_legs(ros_graph, topics, stop=None, leg_s=1.4, legs=LEG_ENDS_Y):
+    """Drive the plan leg by leg, each leg leg_s of sim time (or until stop()).
 
-        def leg_done(end_y=end_y, start_t=start_t):
-            o = topics['odom'].latest
-            arrived = abs(o.pose.pose.position.y - end_y) < 0.004
-            return arrived or (stop is not None and stop()) or stamp_s(o) - start_t > leg_timeout_s
+    Each leg starts where the previous one ended, not at the end effector: pushing about
+    20 N against a 300 N/m impedance the EE lags its reference by some 7 cm, and a leg
+    started at the EE would throw the reference back and break the contact.
+    """
+    pub = ros_graph.publisher(Path, '/paip/plan')
+    start_y = topics['odom'].latest.pose.pose.position.y
+    for end_y in legs:
+        start_t = stamp_s(topics['odom'].latest)
+        pub.publish(path_msg([(X, start_y), (X, end_y)]))
+
+        def leg_done(start_t=start_t, leg_s=leg_s):
+            return ((stop is not None and stop())
+                    or stamp_s(topics['odom'].latest) - start_t > leg_s)
 
         ros_graph.wait_until(leg_done, 240.0, f'the push leg to y = {end_y}')
         if stop is not None and stop():
             return
+        start_y = end_y
 
 
 def test_light_box_is_modelled_operable_with_theta_within_25_percent(ros_graph):
@@ -128,7 +132,7 @@ def test_fixed_box_is_flagged_inoperable_before_the_force_limit(ros_graph):
         return obj is not None and not obj.operable
 
     # one continuous leg: the reference runs on into the box, the force ramps up steadily
-    push_legs(ros_graph, topics, stop=flagged, leg_timeout_s=15.0, legs=[0.40])
+    push_legs(ros_graph, topics, stop=flagged, leg_s=15.0, legs=[0.40])
     msgs = topics['objects'].wait_for(1, timeout=30.0, predicate=lambda m: pool_object(m)
                                       is not None and not pool_object(m).operable)
     first = msgs[0]
