@@ -211,6 +211,17 @@ class SimBridge:
                                     self._displacements(self._inoperable_movable))
         self.times.physics = time.perf_counter() - start
 
+    def strongest_contact(self) -> str:
+        """The strongest contact on the arm in the last step, in words (for event logs)."""
+        if not self._contacts:
+            return 'no contact'
+        c = max(self._contacts, key=lambda c: c[9])
+        names = {v: k for k, v in self.bodies.cabinet.items()}
+        names.update({v: f'object {k}' for k, v in self.bodies.objects.items()})
+        link = self.arm.link_names[c[3]] if 0 <= c[3] < len(self.arm.link_names) else c[3]
+        return (f'{c[9]:.1f} N between link {link} and {names.get(c[2], c[2])} at '
+                f'({c[5][0]:.3f}, {c[5][1]:.3f}, {c[5][2]:.3f})')
+
     def hold(self) -> None:
         """Drop the current command: the next steps hold the arm where it is."""
         self._command = None

@@ -252,7 +252,9 @@ class SimBridgeNode(Node):
                                    throttle_duration_sec=WARN_THROTTLE_S)
         self._was_holding = self.bridge.holding
         for event in self.bridge.episode_tracker.events[before:]:
-            self.get_logger().warn(f'catastrophic event: {event}')
+            self.get_logger().warn(f'catastrophic event: {event} (t = '
+                                   f'{self.bridge.sim_time_s:.2f} s; strongest contact: '
+                                   f'{self.bridge.strongest_contact()})')
         self.publish_state()
 
     def _behind_schedule(self) -> float:

@@ -33,6 +33,8 @@ UPRIGHT_INERTIA_KG_M2 = 1.0e4
 # tilted bottle's base lost its grip and it slid 9 mm (an "inoperable object displaced" event).
 # K: 6 N m of tipping moment tilts 0.6 mrad; D critically damps I = 1e4 (2 sqrt(K I)).
 UPRIGHT_STIFFNESS_NM_RAD = 1.0e4
+SHELF_COLLISION_MARGIN_M: float | None = 0.0     # None: Bullet's default
+OBJECT_COLLISION_MARGIN_M: float | None = 0.0
 UPRIGHT_DAMPING_NMS_RAD = 2.0e4
 WALL_FRICTION = 0.2
 COLORS = {'fixed': (0.35, 0.35, 0.38, 1.0), 'operable': (0.25, 0.65, 0.35, 1.0),
@@ -85,8 +87,9 @@ def create_cabinet(client: int, geometry: CabinetGeometry, visual: bool) -> dict
         body = pb.createMultiBody(0.0, col, vis, basePosition=centre, physicsClientId=client)
         friction = SHELF_FRICTION if name == 'shelf' else WALL_FRICTION
         pb.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=client)
-        if name == 'shelf':
-            pb.changeDynamics(body, -1, collisionMargin=0.0, physicsClientId=client)
+        if name == 'shelf' and SHELF_COLLISION_MARGIN_M is not None:
+            pb.changeDynamics(body, -1, collisionMargin=SHELF_COLLISION_MARGIN_M,
+                              physicsClientId=client)
         bodies[name] = body
     return bodies
 
@@ -162,7 +165,10 @@ def create_object(client: int, spec: ObjectSpec, visual: bool, dynamics: bool) -
         friction = 1.0 if spec.fixed else friction_coefficient(spec)
         if not spec.fixed:
             pb.changeDynamics(body, -1, localInertiaDiagonal=_upright_inertia(spec),
-                              collisionMargin=0.0, physicsClientId=client)
+                              physicsClientId=client)
+            if OBJECT_COLLISION_MARGIN_M is not None:
+                pb.changeDynamics(body, -1, collisionMargin=OBJECT_COLLISION_MARGIN_M,
+                                  physicsClientId=client)
         pb.changeDynamics(body, -1, lateralFriction=friction, spinningFriction=0.0,
                           rollingFriction=0.0, linearDamping=0.0, angularDamping=0.05,
                           contactStiffness=spec.contact_stiffness,
