@@ -34,16 +34,20 @@ interactive_planner:
   ros__parameters:
     t_conf: 100.0  # the loop's one T_conf: the same as tactile_estimator's trace_conf
 
-# The arm's force capability, perception's stall bound and theta_max must agree, in this order:
-# theta_max f (20 N, the largest friction PaiP pushes) < tactile_estimator stall_force_n (21 N:
-# force above k_max dx + c_max dx_dot + 21 N proves an object inoperable) < the controller's
-# back-off force (0.8 x force_limit_n = 24 N) < its planar spring clamp (25 N, so that a
-# blocked arm does reach the back-off force) < the bridge's damage limit (80 N). With
-# paip_control's own 10 N clamp and 15 N limit the arm never pushes with the 21 N the stall
-# test needs, so an object it cannot move (the water bottle, an object jammed against a fixed
-# one) is never proven inoperable and the planner keeps pushing it (measured in the Fig. 8
-# demo: 50 s of sim time stuck at 8-10 N against the plastic bottle jammed on the fixed box),
-# and operable objects with f in (10, 15] N (the generator draws f ~ U(1, 15)) cannot move.
+# The arm's force capability and perception's stall bound must agree: the stall test (force
+# above k_max dx + c_max dx_dot + stall_force_n for 6 tactile frames proves an object
+# inoperable) must lie below the force the arm actually reaches against an object it cannot
+# move, which must lie below the bridge's damage limit (80 N). With paip_control's own 10 N
+# planar clamp and 15 N limit the arm never pushed with the 21 N the stall test needed, so an
+# object it could not move (the water bottle, an object jammed against a fixed one) was never
+# proven inoperable and the planner kept pushing it (Fig. 8 demo: 50 s of sim time stuck at
+# 8-10 N against the plastic bottle jammed on the fixed box), and operable objects with f in
+# (10, 15] N (the generator draws f ~ U(1, 15)) could not be moved. Now: planar clamp 25 N,
+# back-off at 0.8 x 30 = 24 N. But a perception push heads for the object's centroid, so the
+# spring ends K x (distance to it) short of the clamp: measured 19.5 N steady for 14 s on the
+# water bottle, under 21 N. Hence stall_force_n 16 N: above every operable friction the
+# generator draws (f <= 15 N; Fig. 8's operables f <= 8 N), below the 19.5 N plateau. The cost
+# is that an object with f in (16, 20) N would be called inoperable: for this arm it nearly is.
 impedance_controller:
   ros__parameters:
     max_planar_force_n: 25.0
@@ -51,7 +55,7 @@ impedance_controller:
 
 tactile_estimator:
   ros__parameters:
-    stall_force_n: 21.0   # theta_max f + 1 N: sound, and below the 24 N back-off force above
+    stall_force_n: 16.0
 
 # The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
 # `--planner model|simulation` (the runner sets `method`).
