@@ -11,51 +11,42 @@ Parameter ``method`` picks the planner:
 - ``simulation``: random B-spline candidates rolled out in a private PyBullet copy of the
   perceived scene (simulation_planner.py); expensive, so it replans at ``sim.replan_rate_hz``.
 
-Structure as in interactive_planner: subscriptions store the latest input, a node-clock timer
-(sim time) wakes a worker thread that plans and publishes, the Reach action runs in a reentrant
-group, so neither a long rollout nor the action loop blocks the inputs. A goal inside an object
-(either method) is UNREACHABLE for a baseline and aborts Reach; so does failing to plan for
-``give_up_after_s`` of sim time in a row (0: never).
+The ROS layer is interactive_planner's (paip_planner.planner_node_base): subscriptions store the
+latest input, a node-clock timer (sim time) wakes a worker thread that plans and publishes; here
+the Reach action polls in a reentrant group, so neither a long rollout nor the action loop
+blocks the inputs, and a goal is judged every 50 ms however slowly the planner replans. A goal
+inside an object (either method) is UNREACHABLE for a baseline and aborts Reach; so does
+failing to plan for ``give_up_after_s`` of sim time in a row (0: never).
 """
 from __future__ import annotations
 
-import threading
 import time
-from collections import deque
 
 import numpy as np
-from geometry_msgs.msg import Point, PointStamped, PoseStamped
-from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from nav_msgs.msg import OccupancyGrid
 from paip_msgs.action import Reach
 from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
-from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_bringup.baselines.apf import ApfConfig, ApfPlanner
 from paip_bringup.baselines.rollout import PerceivedObject, RolloutConfig
 from paip_bringup.baselines.simulation_planner import SimPlannerConfig, SimulationPlanner
 from paip_bringup.node_main import run_node
-from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_bringup.params import ParamSpec
 from paip_planner import grid_geometry as gg
-from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
+from paip_planner.motion_intent import Intent
+from paip_planner.planner_node_base import (EE_HEIGHT, REACH, THROTTLE_S, WORKSPACE,
+                                            PlannerNodeBase)
 
 MOTION, UNREACHABLE = MotionIntent.MOTION, MotionIntent.UNREACHABLE
 PARAMS = (
     ParamSpec('method', 'model', 'Baseline: model (potential field, no pushing) or simulation '
               '(B-spline candidates checked by PyBullet rollouts).',
               choices=('model', 'simulation')),
-    ParamSpec('ee_height_m', 0.10, 'z of the published plan above the shelf, m.',
-              min=0.0, max=1.0),
-    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace lower corner in world, m.'),
-    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace upper corner in world, m.'),
-    ParamSpec('grid_size', 100, 'Cells per side of the cost map.', min=2, max=1024),
-    ParamSpec('goal_tolerance_m', 0.01, 'Reach success distance when a goal asks for 0, m.',
-              min=0.0005, max=0.5),
-    ParamSpec('reach_timeout_s', 120.0, 'Sim seconds before a Reach goal is aborted.',
-              min=0.1, max=3600.0),
+    EE_HEIGHT,
+    *WORKSPACE,
+    *REACH,
     ParamSpec('give_up_after_s', 20.0, 'Sim seconds of failed replans in a row after which '
               'the goal is declared unreachable (0: never).', min=0.0, max=3600.0),
     ParamSpec('seed', 0, 'Seed of the simulation planner candidates.', min=0, max=2**31 - 1),
@@ -124,9 +115,6 @@ PARAMS = (
     ParamSpec('sim.default_friction_n', 2.0, 'Friction force f assumed for unmodelled '
               'objects, N.', min=0.0, max=1000.0),
 )
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
-THROTTLE_S = 2.0
 
 
 def perceived_from_msg(msg: ObjectArray) -> list[PerceivedObject]:
@@ -143,54 +131,33 @@ def perceived_from_msg(msg: ObjectArray) -> list[PerceivedObject]:
     return out
 
 
-class BaselinePlannerNode(Node):
-    """The baseline planner node; planning happens in ``_worker`` (see the module docstring)."""
+class BaselinePlannerNode(PlannerNodeBase):
+    """The baseline planner node; planning happens in ``_work`` (see the module docstring).
+
+    Inputs, the Reach judgement, the worker thread and the output messages are
+    paip_planner.planner_node_base's (shared with interactive_planner).
+    """
+
+    WORKER_POLL_S = 0.5
+    WAKE_ON_GOAL = True     # plan for a new goal at once, not at the next (slow) tick
+    JOIN_TIMEOUT_S = 5.0
 
     def __init__(self):
-        super().__init__('baseline_planner')
-        self.p = declare_parameters(self, PARAMS)
+        super().__init__('baseline_planner', PARAMS)
         self.v = vars(self.p)
-        lo, hi = np.array(self.p.workspace_min_xy), np.array(self.p.workspace_max_xy)
-        if lo.shape != (2,) or hi.shape != (2,) or np.any(hi <= lo):
-            raise ParameterError('workspace_min_xy / workspace_max_xy must be 2 values, min < max')
-        self.frame = GridFrame(tuple(lo), float((hi - lo)[0] / self.p.grid_size))
+        lo, hi = self.workspace_lo, self.workspace_hi
         self.method = self.p.method
         self.apf = ApfPlanner(self._apf_config()) if self.method == 'model' else None
         self.sim = (SimulationPlanner(self._sim_config(lo, hi), seed=self.p.seed)
                     if self.method == 'simulation' else None)
-        self.lock = threading.Lock()
-        self.wake = threading.Event()
-        self.stop = threading.Event()
         self.grid_values: np.ndarray | None = None   # int OccupancyGrid values (rows = y)
         self.grid_cost: np.ndarray | None = None     # [0, 1] cost for the stats
-        self.grid_stamp = None
-        self.grid_version = 0
-        self.ee_xy: np.ndarray | None = None
-        self.task_target: np.ndarray | None = None
-        self.objects: list[PerceivedObject] = []
-        self.last_intent: tuple[int, np.ndarray, str] | None = None
+        self.planned_version = -1                    # grid_version the APF has (worker)
         self.failing_since_s: float | None = None
         self._planned_task: np.ndarray | None = None
-        self.replans = 0
-        self.failures = 0
-        self.replan_times: deque[float] = deque()
-        reentrant = ReentrantCallbackGroup()
-        self.create_subscription(OccupancyGrid, '/paip/cost_map', self._on_cost_map, LATCHED)
-        self.create_subscription(Odometry, '/paip/ee_odom', self._on_odom, 10)
-        self.create_subscription(PointStamped, '/paip/goal', self._on_goal, 10)
-        self.create_subscription(ObjectArray, '/paip/objects', self._on_objects, LATCHED)
-        self.plan_pub = self.create_publisher(Path, '/paip/plan', 10)
-        self.stats_pub = self.create_publisher(PlannerStats, '/paip/planner/stats', 10)
-        self.intent_pub = self.create_publisher(MotionIntent, '/paip/motion_intent', 10)
-        self.action = ActionServer(self, Reach, '/paip/reach', self._execute_reach,
-                                   goal_callback=self._on_reach_goal,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
-                                   callback_group=reentrant)
         rate = self.v['apf.replan_rate_hz'] if self.method == 'model' else self.v[
             'sim.replan_rate_hz']
-        self.create_timer(1.0 / rate, self.wake.set)
-        self.worker = threading.Thread(target=self._worker, name='baseline', daemon=True)
-        self.worker.start()
+        self._start(rate, 'baseline', action_group=ReentrantCallbackGroup())
         self.get_logger().info(f'baseline planner: method {self.method}, {rate:g} Hz')
 
     # --- configuration -------------------------------------------------------------------
@@ -229,93 +196,38 @@ class BaselinePlannerNode(Node):
             reuse_last_path=v['sim.reuse_last_path'], rollout=rollout)
 
     # --- inputs (executor thread): store the latest good value ----------------------------
-    def _warn(self, text: str) -> None:
-        self.get_logger().warn(text, throttle_duration_sec=THROTTLE_S)
-
-    def _on_cost_map(self, msg: OccupancyGrid) -> None:
-        info, n = msg.info, self.p.grid_size
-        if info.width != n or info.height != n:
-            return self._warn(f'cost map {info.width} x {info.height} refused: grid_size is {n}')
-        if abs(info.resolution - self.frame.resolution_m) > 1e-6 or abs(
-                info.origin.position.x - self.frame.origin[0]) > 1e-6 or abs(
-                info.origin.position.y - self.frame.origin[1]) > 1e-6:
-            return self._warn('cost map origin/resolution disagree with the workspace: refused')
-        try:
-            cost = occupancy_to_cost(msg.data, n, n, 0.0)
-        except ValueError as error:
-            return self._warn(f'cost map refused: {error}')
+    def _store_cost_map(self, msg: OccupancyGrid, cost: np.ndarray) -> None:
+        n = self.p.grid_size
         values = np.asarray(msg.data, dtype=np.int16).reshape(n, n)
         with self.lock:
             self.grid_values, self.grid_cost, self.grid_stamp = values, cost, msg.header.stamp
             self.grid_version += 1
 
-    def _on_odom(self, msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        if not finite(p.x, p.y):
-            return self._warn('ee_odom with a non-finite position ignored')
-        with self.lock:
-            self.ee_xy = np.array([p.x, p.y])
-
-    def _on_goal(self, msg: PointStamped) -> None:
-        if msg.header.frame_id not in ('', 'world') or not finite(msg.point.x, msg.point.y):
-            return self._warn(f'goal refused (frame "{msg.header.frame_id}" or non-finite)')
-        with self.lock:
-            self.task_target = np.array([msg.point.x, msg.point.y])
-        self.wake.set()   # plan for a new goal at once, not at the next (slow) tick
-
-    def _on_objects(self, msg: ObjectArray) -> None:
+    def _objects_from_msg(self, msg: ObjectArray) -> list[PerceivedObject]:
         objects = perceived_from_msg(msg)
         if len(objects) < len(msg.objects):
             self._warn(f'{len(msg.objects) - len(objects)} pool object(s) with non-finite data '
                        'ignored')
-        with self.lock:
-            self.objects = objects
+        return objects
 
-    # --- Reach action (reentrant group) ---------------------------------------------------
-    def _on_reach_goal(self, goal) -> GoalResponse:
-        t = goal.target
-        if t.header.frame_id not in ('', 'world') or not finite(t.point.x, t.point.y):
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
-
+    # --- Reach action (reentrant group): judged here every 50 ms ---------------------------
     def _execute_reach(self, handle):
         target = np.array([handle.request.target.point.x, handle.request.target.point.y])
-        tolerance = handle.request.tolerance_m or self.p.goal_tolerance_m
+        tolerance = self._reach_tolerance(handle)
         with self.lock:
             self.task_target = target
             self.last_intent = None
         self.wake.set()
         start = self.get_clock().now()
-        result = Reach.Result()
         while self.context.ok() and not self.stop.is_set():
-            with self.lock:
-                ee, intent, current = self.ee_xy, self.last_intent, self.task_target
-            distance = float(np.linalg.norm(ee - target)) if ee is not None else float('inf')
-            result.final_distance_m = distance
-            if handle.is_cancel_requested:
-                handle.canceled()
-                result.reason = 'canceled'
+            result = self._judge_reach(handle, target, tolerance, start)
+            if result is not None:
                 return result
-            if current is None or not np.array_equal(current, target):
-                handle.abort()
-                result.reason = 'preempted by a new goal'
-                return result
-            if distance <= tolerance:
-                handle.succeed()
-                result.success, result.reason = True, 'reached'
-                return result
-            if intent is not None and intent[0] == UNREACHABLE and np.array_equal(
-                    intent[1], target):
-                handle.abort()
-                result.reason = f'unreachable: {intent[2]}'
-                return result
-            if (self.get_clock().now() - start).nanoseconds * 1e-9 > self.p.reach_timeout_s:
-                handle.abort()
-                result.reason = 'timeout'
-                return result
-            handle.publish_feedback(Reach.Feedback(
-                distance_m=distance, mode=intent[0] if intent is not None else MOTION))
             self.stop.wait(0.05)
+        with self.lock:
+            ee = self.ee_xy
+        result = Reach.Result(final_distance_m=float(np.linalg.norm(ee - target))
+                              if ee is not None else float('inf'))
         result.reason = 'planner shutting down'
         if self.context.ok():
             try:
@@ -325,26 +237,19 @@ class BaselinePlannerNode(Node):
         return result
 
     # --- planning (worker thread) --------------------------------------------------------
-    def _worker(self) -> None:
-        version = -1
-        while not self.stop.is_set():
-            if not self.wake.wait(0.5):
-                continue
-            self.wake.clear()
-            with self.lock:
-                values, version_now = self.grid_values, self.grid_version
-                ee, task, objects = self.ee_xy, self.task_target, list(self.objects)
-            if ee is None or task is None or (self.method == 'model' and values is None):
-                continue
-            try:
-                if self.apf is not None and version_now != version:
-                    self.apf.set_map(values)
-                    version = version_now
-                self._replan(ee, task, objects)
-            except Exception as error:  # noqa: BLE001 - keep planning; say why once in a while
-                if self.stop.is_set() or not self.context.ok():
-                    break             # shutting down: publishers are gone
-                self.get_logger().error(f'replan failed: {error!r}', throttle_duration_sec=1.0)
+    def _work(self, woke: bool) -> None:
+        """Replan on a tick (or a new goal) once the inputs the method needs are known."""
+        if not woke:
+            return
+        with self.lock:
+            values, version_now = self.grid_values, self.grid_version
+            ee, task, objects = self.ee_xy, self.task_target, list(self.objects)
+        if ee is None or task is None or (self.method == 'model' and values is None):
+            return
+        if self.apf is not None and version_now != self.planned_version:
+            self.apf.set_map(values)
+            self.planned_version = version_now
+        self._replan(ee, task, objects)
 
     def _replan(self, ee: np.ndarray, task: np.ndarray,
                 objects: list[PerceivedObject]) -> None:
@@ -375,7 +280,7 @@ class BaselinePlannerNode(Node):
         if path is None or len(path) == 0:
             path = ee[None, :]     # hold where the end effector is
         with self.lock:
-            self.last_intent = (mode, task.copy(), reason)
+            self.last_intent = Intent(mode, task.copy(), 0, reason)
         self._publish(path, success, reason, mode, task, time.perf_counter() - t0)
 
     def _plan_model(self, ee: np.ndarray, task: np.ndarray):
@@ -401,20 +306,9 @@ class BaselinePlannerNode(Node):
                  task: np.ndarray, solve_time_s: float) -> None:
         now = self.get_clock().now()
         stamp = now.to_msg()
-        plan = Path()
-        plan.header.stamp, plan.header.frame_id = stamp, 'world'
-        for x, y in path:
-            pose = PoseStamped()
-            pose.header = plan.header
-            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-            pose.pose.position.z = self.p.ee_height_m
-            pose.pose.orientation.w = 1.0
-            plan.poses.append(pose)
-        self.plan_pub.publish(plan)
+        self._publish_plan(path, stamp)
         now_s = now.nanoseconds * 1e-9
-        self.replan_times.append(now_s)
-        while self.replan_times and self.replan_times[0] < now_s - 1.0:
-            self.replan_times.popleft()
+        rate_hz = self._count_replan(now_s)
         with self.lock:
             cost, grid_stamp = self.grid_cost, self.grid_stamp
         length_m = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
@@ -427,23 +321,14 @@ class BaselinePlannerNode(Node):
                              reused_last_path=False, solve_time_s=solve_time_s,
                              path_length_m=length_m, path_operational_cost=op_cost,
                              replans=self.replans, failures=self.failures,
-                             replan_rate_hz=float(len(self.replan_times)),
+                             replan_rate_hz=rate_hz,
                              failure_reason='' if success else reason)
-        stats.header.stamp, stats.header.frame_id = stamp, 'world'
-        if grid_stamp is not None:
-            stats.cost_map_age_s = now_s - (grid_stamp.sec + grid_stamp.nanosec * 1e-9)
-        self.stats_pub.publish(stats)
-        msg = MotionIntent(mode=mode, object_id=0, reason=reason or 'heading for the goal')
-        msg.header.stamp, msg.header.frame_id = stamp, 'world'
-        msg.target = Point(x=float(task[0]), y=float(task[1]), z=self.p.ee_height_m)
-        msg.task_target = msg.target
-        self.intent_pub.publish(msg)
+        self._publish_stats(stats, stamp, now_s, grid_stamp)
+        self._publish_intent(mode, 0, reason or 'heading for the goal', task, task, stamp)
 
     def close(self) -> None:
         """Stop the worker and release the private simulation (called by run_node)."""
-        self.stop.set()
-        self.wake.set()
-        self.worker.join(timeout=5.0)
+        super().close()
         if self.sim is not None:
             self.sim.close()
 

@@ -1,0 +1,263 @@
+"""The ROS layer shared by every planner node that drops in for interactive_planner.
+
+interactive_planner (PaiP) and paip_bringup's baseline_planner (the Fig. 7 baselines) speak the
+same interface: they subscribe /paip/cost_map, /paip/ee_odom, /paip/goal, /paip/objects, publish
+/paip/plan, /paip/planner/stats, /paip/motion_intent and serve the Reach action /paip/reach.
+This base keeps that interface in one place so the nodes cannot drift apart: input validation
+(bad input gets a throttled warning and the last good value), the Reach goal's judgement, the
+worker thread woken by a node-clock timer, and the message building of the outputs. A subclass
+says only what differs: how a plan is made (``_work``), how the cost map and the object pool
+are stored, and its own parameters.
+"""
+from __future__ import annotations
+
+import threading
+from collections import deque
+
+import numpy as np
+from geometry_msgs.msg import Point, PointStamped, PoseStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from paip_msgs.action import Reach
+from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_planner.motion_intent import MOTION, UNREACHABLE, Intent
+from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+THROTTLE_S = 2.0
+
+# The parameters every drop-in planner node declares (same names, meaning and ranges, so one
+# launch file and one closed-loop configuration serve all of them).
+EE_HEIGHT = ParamSpec('ee_height_m', 0.10, 'z of the published plan above the shelf, m.',
+                      min=0.0, max=1.0)
+WORKSPACE = (
+    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace lower corner in world, m.'),
+    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace upper corner in world, m.'),
+    ParamSpec('grid_size', 100, 'Cells per side of the cost map.', min=2, max=1024),
+)
+REACH = (
+    ParamSpec('goal_tolerance_m', 0.01, 'Reach success distance when a goal asks for 0, m.',
+              min=0.0005, max=0.5),
+    ParamSpec('reach_timeout_s', 120.0, 'Sim seconds before a Reach goal is aborted.',
+              min=0.1, max=3600.0),
+)
+
+
+def in_world_frame(frame_id: str, x: float, y: float) -> bool:
+    """A goal point is usable: in the world frame (or unnamed) and finite."""
+    return frame_id in ('', 'world') and finite(x, y)
+
+
+class PlannerNodeBase(Node):
+    """Inputs, Reach judgement, worker thread and outputs of a drop-in planner node.
+
+    The subclass calls ``super().__init__``, builds its planner, then ``_start`` (which creates
+    the interface and starts the worker), and implements ``_work``, ``_store_cost_map`` and
+    ``_objects_from_msg``.
+    """
+
+    WORKER_POLL_S = 0.1     # the worker also wakes this often without a tick
+    WAKE_ON_GOAL = False    # a new /paip/goal wakes the worker at once (slow replan rates)
+    JOIN_TIMEOUT_S = 2.0
+
+    def __init__(self, name: str, params: tuple[ParamSpec, ...]):
+        super().__init__(name)
+        self.p = declare_parameters(self, params)
+        lo, hi = np.array(self.p.workspace_min_xy), np.array(self.p.workspace_max_xy)
+        if lo.shape != (2,) or hi.shape != (2,) or np.any(hi <= lo):
+            raise ParameterError('workspace_min_xy / workspace_max_xy must be 2 values, min < max')
+        self.workspace_lo, self.workspace_hi = lo, hi
+        self.frame = GridFrame(tuple(lo), float((hi - lo)[0] / self.p.grid_size))
+        self.lock = threading.Lock()
+        self.wake = threading.Event()
+        self.stop = threading.Event()
+        self.grid_stamp = None
+        self.grid_version = 0
+        self.ee_xy: np.ndarray | None = None
+        self.task_target: np.ndarray | None = None
+        self.objects = []
+        self.last_intent: Intent | None = None
+        self.replans = 0
+        self.failures = 0
+        self.replan_times: deque[float] = deque()
+
+    def _start(self, rate_hz: float, worker_name: str, action_group=None) -> None:
+        """Create the subscriptions, publishers, Reach server and timer; start the worker."""
+        self.create_subscription(OccupancyGrid, '/paip/cost_map', self._on_cost_map, LATCHED)
+        self.create_subscription(Odometry, '/paip/ee_odom', self._on_odom, 10)
+        self.create_subscription(PointStamped, '/paip/goal', self._on_goal, 10)
+        self.create_subscription(ObjectArray, '/paip/objects', self._on_objects, LATCHED)
+        self.plan_pub = self.create_publisher(Path, '/paip/plan', 10)
+        self.stats_pub = self.create_publisher(PlannerStats, '/paip/planner/stats', 10)
+        self.intent_pub = self.create_publisher(MotionIntent, '/paip/motion_intent', 10)
+        self.action = ActionServer(self, Reach, '/paip/reach', self._execute_reach,
+                                   goal_callback=self._on_reach_goal,
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                   callback_group=action_group)
+        self.create_timer(1.0 / rate_hz, self.wake.set)
+        self.worker = threading.Thread(target=self._worker, name=worker_name, daemon=True)
+        self.worker.start()
+
+    # --- what a subclass provides ---------------------------------------------------------
+    def _work(self, woke: bool) -> None:
+        """One worker iteration (worker thread): plan and publish if there is reason to."""
+        raise NotImplementedError
+
+    def _store_cost_map(self, msg: OccupancyGrid, cost: np.ndarray) -> None:
+        """Keep a validated cost map (``cost`` in [0, 1], rows = y); bump ``grid_version``."""
+        raise NotImplementedError
+
+    def _objects_from_msg(self, msg: ObjectArray) -> list:
+        """The memory pool in the form the planner uses."""
+        raise NotImplementedError
+
+    def _unknown_cost(self) -> float:
+        """Cost given to unknown (-1) cells of the cost map."""
+        return 0.0
+
+    # --- inputs (executor thread): store the latest good value ----------------------------
+    def _warn(self, text: str) -> None:
+        self.get_logger().warn(text, throttle_duration_sec=THROTTLE_S)
+
+    def _on_cost_map(self, msg: OccupancyGrid) -> None:
+        info, n = msg.info, self.p.grid_size
+        if info.width != n or info.height != n:
+            return self._warn(f'cost map {info.width} x {info.height} refused: grid_size is {n}')
+        if abs(info.resolution - self.frame.resolution_m) > 1e-6 or abs(
+                info.origin.position.x - self.frame.origin[0]) > 1e-6 or abs(
+                info.origin.position.y - self.frame.origin[1]) > 1e-6:
+            return self._warn('cost map origin/resolution disagree with the workspace: refused')
+        try:
+            cost = occupancy_to_cost(msg.data, n, n, self._unknown_cost())
+        except ValueError as error:
+            return self._warn(f'cost map refused: {error}')
+        self._store_cost_map(msg, cost)
+
+    def _on_odom(self, msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        if not finite(p.x, p.y):
+            return self._warn('ee_odom with a non-finite position ignored')
+        with self.lock:
+            self.ee_xy = np.array([p.x, p.y])
+
+    def _on_goal(self, msg: PointStamped) -> None:
+        if not in_world_frame(msg.header.frame_id, msg.point.x, msg.point.y):
+            return self._warn(f'goal refused (frame "{msg.header.frame_id}" or non-finite)')
+        with self.lock:
+            self.task_target = np.array([msg.point.x, msg.point.y])
+        if self.WAKE_ON_GOAL:
+            self.wake.set()
+
+    def _on_objects(self, msg: ObjectArray) -> None:
+        objects = self._objects_from_msg(msg)
+        with self.lock:
+            self.objects = objects
+
+    # --- Reach action -----------------------------------------------------------------------
+    def _on_reach_goal(self, goal) -> GoalResponse:
+        t = goal.target
+        if not in_world_frame(t.header.frame_id, t.point.x, t.point.y):
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _execute_reach(self, handle):
+        raise NotImplementedError
+
+    def _reach_tolerance(self, handle) -> float:
+        return handle.request.tolerance_m or self.p.goal_tolerance_m
+
+    def _judge_reach(self, handle, target: np.ndarray, tolerance_m: float, start):
+        """Judge a Reach goal once: the Result once it ended (terminal state set), else None.
+
+        Success within the tolerance; abort when preempted by a new goal, declared unreachable
+        by the planner or timed out; cancel on request; otherwise publish feedback.
+        """
+        with self.lock:
+            ee, intent, current = self.ee_xy, self.last_intent, self.task_target
+        distance = float(np.linalg.norm(ee - target)) if ee is not None else float('inf')
+        result = Reach.Result(final_distance_m=distance)
+        elapsed_s = (self.get_clock().now() - start).nanoseconds * 1e-9
+        if not handle.is_active:
+            result.reason = 'no longer active'
+        elif handle.is_cancel_requested:
+            handle.canceled()
+            result.reason = 'canceled'
+        elif current is None or not np.array_equal(current, target):
+            handle.abort()
+            result.reason = 'preempted by a new goal'
+        elif distance <= tolerance_m:
+            handle.succeed()
+            result.success, result.reason = True, 'reached'
+        elif intent is not None and intent.mode == UNREACHABLE and np.array_equal(
+                np.asarray(intent.target), target):
+            handle.abort()
+            result.reason = f'unreachable: {intent.reason}'
+        elif elapsed_s > self.p.reach_timeout_s:
+            handle.abort()
+            result.reason = 'timeout'
+        else:
+            handle.publish_feedback(Reach.Feedback(
+                distance_m=distance, mode=intent.mode if intent is not None else MOTION))
+            return None
+        return result
+
+    # --- worker thread ----------------------------------------------------------------------
+    def _worker(self) -> None:
+        while not self.stop.is_set():
+            woke = self.wake.wait(self.WORKER_POLL_S)  # the timeout keeps Reach alive if /clock
+            if woke:                                   # stops
+                self.wake.clear()
+            try:
+                self._work(woke)
+            except Exception as error:  # noqa: BLE001 - keep planning; say why once in a while
+                if self.stop.is_set() or not self.context.ok():
+                    break             # shutting down: publishers are gone
+                self.get_logger().error(f'replan failed: {error!r}', throttle_duration_sec=1.0)
+
+    # --- outputs (worker thread) ------------------------------------------------------------
+    def _publish_plan(self, world_path: np.ndarray, stamp) -> None:
+        """/paip/plan: the path in world at ee_height_m."""
+        plan = Path()
+        plan.header.stamp, plan.header.frame_id = stamp, 'world'
+        for x, y in world_path:
+            pose = PoseStamped()
+            pose.header = plan.header
+            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+            pose.pose.position.z = self.p.ee_height_m
+            pose.pose.orientation.w = 1.0
+            plan.poses.append(pose)
+        self.plan_pub.publish(plan)
+
+    def _count_replan(self, now_s: float) -> float:
+        """Record a replan at node-clock time now_s; the replans within the last second."""
+        self.replan_times.append(now_s)
+        while self.replan_times and self.replan_times[0] < now_s - 1.0:
+            self.replan_times.popleft()
+        return float(len(self.replan_times))
+
+    def _publish_stats(self, stats: PlannerStats, stamp, now_s: float, grid_stamp) -> None:
+        """/paip/planner/stats with its header and the age of the cost map planned on."""
+        stats.header.stamp, stats.header.frame_id = stamp, 'world'
+        if grid_stamp is not None:
+            stats.cost_map_age_s = now_s - (grid_stamp.sec + grid_stamp.nanosec * 1e-9)
+        self.stats_pub.publish(stats)
+
+    def _publish_intent(self, mode: int, object_id: int, reason: str, target, task,
+                        stamp) -> None:
+        """/paip/motion_intent: where the arm heads now (target) for which task target."""
+        msg = MotionIntent(mode=mode, object_id=int(object_id), reason=reason)
+        msg.header.stamp, msg.header.frame_id = stamp, 'world'
+        msg.target = Point(x=float(target[0]), y=float(target[1]), z=self.p.ee_height_m)
+        msg.task_target = Point(x=float(task[0]), y=float(task[1]), z=self.p.ee_height_m)
+        self.intent_pub.publish(msg)
+
+    def close(self) -> None:
+        """Stop the worker before the node is destroyed (called by run_node)."""
+        self.stop.set()
+        self.wake.set()
+        self.worker.join(timeout=self.JOIN_TIMEOUT_S)
