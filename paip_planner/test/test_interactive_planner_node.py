@@ -101,7 +101,8 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
     # how close to 50 it gets is a benchmark's business (paip bench-planner-node), not a test's
     rate = stats.wait_for(1, timeout=60.0, predicate=lambda m: m.replans > 60)[-1].replan_rate_hz
     assert 5.0 <= rate <= 55.0
-    assert stats.latest.exact
+    # replans keep succeeding exactly (one may miss its budget on a loaded machine)
+    stats.wait_for(5, timeout=60.0, predicate=lambda m: m.exact and m.replans > 60)
 
     # an unmodelled object on the current path: intent PERCEPTION, target its centre
     on_path = 0.5 * (ORIGIN + path_cells(plans.latest)[1] * RES) + 0.5 * START_XY

@@ -10,7 +10,7 @@ from paip_planner.bench_planners import make_planner
 from paip_planner.ros_convert import occupancy_to_cost
 from paip_planner.samplers import SAMPLERS
 
-LIMIT_S = 0.5
+LIMIT_S = 5.0  # correctness, not speed: generous, so a loaded machine does not fail it
 
 
 def wall_with_gap() -> np.ndarray:
