@@ -37,25 +37,21 @@ interactive_planner:
 # The arm's force capability and perception's stall bound must agree: the stall test (force
 # above k_max dx + c_max dx_dot + stall_force_n for 6 tactile frames proves an object
 # inoperable) must lie below the force the arm actually reaches against an object it cannot
-# move, which must lie below the bridge's damage limit (80 N). With paip_control's own 10 N
-# planar clamp and 15 N limit the arm never pushed with the 21 N the stall test needed, so an
-# object it could not move (the water bottle, an object jammed against a fixed one) was never
-# proven inoperable and the planner kept pushing it (Fig. 8 demo: 50 s of sim time stuck at
-# 8-10 N against the plastic bottle jammed on the fixed box), and operable objects with f in
-# (10, 15] N (the generator draws f ~ U(1, 15)) could not be moved. Now: planar clamp 25 N,
-# back-off at 0.8 x 30 = 24 N. But a perception push heads for the object's centroid, so the
-# spring ends K x (distance to it) short of the clamp: measured 19.5 N steady for 14 s on the
-# water bottle, under 21 N. Hence stall_force_n 16 N: above every operable friction the
-# generator draws (f <= 15 N; Fig. 8's operables f <= 8 N), below the 19.5 N plateau. The cost
-# is that an object with f in (16, 20) N would be called inoperable: for this arm it nearly is.
-impedance_controller:
-  ros__parameters:
-    max_planar_force_n: 25.0
-    force_limit_n: 30.0
-
+# move. paip_control's planar clamp is 10 N (back-off at 0.8 x 15 = 12 N), and perception's
+# own 21 N (theta_max f + 1) was never reached: an object the arm cannot move (the water
+# bottle, an object jammed against a fixed one) was never proven inoperable and the planner
+# kept pushing it (Fig. 8 demo: 50 s of sim time stuck at 8-10 N on the plastic bottle jammed
+# against the fixed box). Raising the arm instead (clamp 25 N, limit 30 N) let the stall fire
+# but sent the arm's force through its elbow into the cabinet walls: link 3 / 4 on a side wall
+# at 115-192 N (damage limit 80 N) in 3 of 10 episodes (E3 objects_6 seed 5, E4 objects_3 seed
+# 0 with both baselines), none with 10 N. So the arm keeps its 10 N and the stall bound comes
+# down to 8 N, below the 9-10 N a blocked push reaches: an object that resists more than 8 N
+# at rest is reported inoperable, as it is for this arm (the estimator's docstring allows
+# this). The cost: operable objects with f in (8, 15] N (the generator draws f ~ U(1, 15)) are
+# avoided instead of pushed; theta_max (20 N) still scales every cost.
 tactile_estimator:
   ros__parameters:
-    stall_force_n: 16.0
+    stall_force_n: 8.0
 
 # The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
 # `--planner model|simulation` (the runner sets `method`).
@@ -97,7 +93,7 @@ baseline_planner:
       probe_radius_m: 0.03
       probe_speed_m_s: 0.05       # as paip_control moves the arm
       probe_max_force_n: 40.0
-      force_limit_n: 30.0         # the loop's contact force limit (impedance_controller)
+      force_limit_n: 15.0         # paip_control's contact force limit
       inoperable_contact_n: 0.5
       max_tracking_error_m: 0.03
       grace_distance_m: 0.03
