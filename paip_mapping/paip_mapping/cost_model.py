@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from paip_bringup.stamp_guard import StampGuard  # noqa: F401 - part of this module's API
 from paip_mapping import cost_values as cv
 from paip_mapping.map_generator import polygon_mask
 
@@ -55,29 +56,6 @@ class GridGeometry:
                 and abs(self.origin_y - other.origin_y) <= tolerance)
 
 
-@dataclass
-class StampGuard:
-    """Refuses stamps older than the newest accepted one; a large backward jump is a restart.
-
-    A simulator reset sends sim time back to zero: treating that as out of order would refuse
-    every later grid, so a jump back by more than restart_jump_s is accepted ('time_reset').
-    The same rule as paip_perception's input checks.
-    """
-
-    restart_jump_s: float = 1.0
-    last_s: float | None = None
-
-    def check(self, stamp_s: float) -> str:
-        """'ok', 'time_reset', 'bad_stamp' or 'out_of_order'; advances when accepted."""
-        if not np.isfinite(stamp_s):
-            return 'bad_stamp'
-        if self.last_s is not None and stamp_s < self.last_s:
-            if self.last_s - stamp_s > self.restart_jump_s:
-                self.last_s = stamp_s
-                return 'time_reset'
-            return 'out_of_order'
-        self.last_s = stamp_s
-        return 'ok'
 
 
 @dataclass(frozen=True)

@@ -8,38 +8,13 @@ turns into throttled warnings.
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
+from paip_bringup.stamp_guard import StampGuard  # noqa: F401 - part of this module's API
 from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
 from paip_perception.workspace import Workspace
-
-
-@dataclass
-class StampGuard:
-    """Refuses stamps older than the newest accepted one; a large backward jump is a restart.
-
-    A simulator reset sends sim time back to zero. Treating that as "out of order" would drop
-    every later message, so a jump back by more than restart_jump_s is accepted and reported
-    as 'time_reset' (the node then clears the pool).
-    """
-
-    restart_jump_s: float = 1.0
-    last_s: float | None = None
-
-    def check(self, stamp_s: float) -> str:
-        """Return 'ok', 'time_reset', 'bad_stamp' or 'out_of_order' and advance when accepted."""
-        if not np.isfinite(stamp_s):
-            return 'bad_stamp'
-        if self.last_s is not None and stamp_s < self.last_s:
-            if self.last_s - stamp_s > self.restart_jump_s:
-                self.last_s = stamp_s
-                return 'time_reset'
-            return 'out_of_order'
-        self.last_s = stamp_s
-        return 'ok'
 
 
 def _finite(*arrays: np.ndarray) -> np.ndarray:
