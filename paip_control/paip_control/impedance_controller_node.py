@@ -26,6 +26,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from paip_bringup.node_main import run_node
+from paip_bringup.ros_messages import stamp_seconds
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_control.controller import (
     ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
@@ -119,10 +120,6 @@ def _vector(values: list, name: str, length: int) -> np.ndarray:
     return np.asarray(values, dtype=float)
 
 
-def _stamp_s(stamp) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec
-
-
 class ImpedanceControllerNode(Node):
     """Subscribes joint states, plan and tactile; publishes torques and diagnostics."""
 
@@ -199,7 +196,7 @@ class ImpedanceControllerNode(Node):
         if isinstance(checked, str):
             self._warn(checked, f'joint state refused ({checked}): no command from it')
             return
-        stamp = _stamp_s(msg.header.stamp)
+        stamp = stamp_seconds(msg.header.stamp)
         if self._last_stamp_s is not None and stamp < self._last_stamp_s - 0.5:
             self.get_logger().info('sim time went back: new episode, reference reset')
         elif self._last_stamp_s is not None and stamp <= self._last_stamp_s:
@@ -276,7 +273,7 @@ class ImpedanceControllerNode(Node):
         contact = strongest_contact(
             [e.normal_force_n for e in elements],
             [(e.normal.x, e.normal.y, e.normal.z) for e in elements])
-        stamp = _stamp_s(msg.header.stamp)
+        stamp = stamp_seconds(msg.header.stamp)
         now = stamp if stamp > 0.0 else (self._last_stamp_s or 0.0)
         self.controller.set_contact(contact, now)
 

@@ -8,8 +8,10 @@ import pathlib
 
 import numpy as np
 import pytest
+
+from paip_bringup.ros_messages import path_msg, stamp_seconds
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped, PoseStamped
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry, Path
 from paip_control.path_follower import project_onto_polyline
 from paip_control.scenarios import bridge_params
@@ -25,19 +27,7 @@ pytestmark = pytest.mark.integration
 
 
 def stamp_s(msg):
-    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-
-
-def path_msg(points):
-    msg = Path()
-    msg.header.frame_id = 'world'
-    for x, y in points:
-        pose = PoseStamped()
-        pose.header.frame_id = 'world'
-        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-        pose.pose.orientation.w = 1.0
-        msg.poses.append(pose)
-    return msg
+    return stamp_seconds(msg.header.stamp)
 
 
 def controller_status(msg):

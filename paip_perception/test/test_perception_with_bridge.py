@@ -15,7 +15,8 @@ import pathlib
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import PoseStamped
+
+from paip_bringup.ros_messages import path_msg, stamp_seconds
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -34,19 +35,7 @@ X = 0.575
 
 
 def stamp_s(msg):
-    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-
-
-def path_msg(points):
-    msg = Path()
-    msg.header.frame_id = 'world'
-    for x, y in points:
-        pose = PoseStamped()
-        pose.header.frame_id = 'world'
-        pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-        pose.pose.orientation.w = 1.0
-        msg.poses.append(pose)
-    return msg
+    return stamp_seconds(msg.header.stamp)
 
 
 def start_loop(ros_graph, scenario):

@@ -15,7 +15,7 @@ import threading
 from collections import deque
 
 import numpy as np
-from geometry_msgs.msg import Point, PointStamped, PoseStamped
+from geometry_msgs.msg import Point, PointStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from paip_msgs.action import Reach
 from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
@@ -24,6 +24,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_bringup.ros_messages import path_msg
 from paip_planner.motion_intent import MOTION, UNREACHABLE, Intent
 from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
 
@@ -222,16 +223,7 @@ class PlannerNodeBase(Node):
     # --- outputs (worker thread) ------------------------------------------------------------
     def _publish_plan(self, world_path: np.ndarray, stamp) -> None:
         """/paip/plan: the path in world at ee_height_m."""
-        plan = Path()
-        plan.header.stamp, plan.header.frame_id = stamp, 'world'
-        for x, y in world_path:
-            pose = PoseStamped()
-            pose.header = plan.header
-            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-            pose.pose.position.z = self.p.ee_height_m
-            pose.pose.orientation.w = 1.0
-            plan.poses.append(pose)
-        self.plan_pub.publish(plan)
+        self.plan_pub.publish(path_msg(world_path, stamp, 'world', self.p.ee_height_m))
 
     def _count_replan(self, now_s: float) -> float:
         """Record a replan at node-clock time now_s; the replans within the last second."""
