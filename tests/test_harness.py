@@ -26,7 +26,7 @@ def test_message_from_another_process_arrives(ros_graph):
 def test_node_stops_cleanly_on_signal(ros_graph, signum):
     talker = ros_graph.start_script(TALKER)
     ros_graph.subscribe(MotionIntent, '/paip/motion_intent').wait_for(timeout=20.0)
-    assert talker.stop(signum) == 0
+    assert talker.stop(signum) == 0, talker.output()[-3000:]
     assert 'Traceback' not in talker.output()
 
 

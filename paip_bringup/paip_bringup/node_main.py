@@ -39,6 +39,11 @@ def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None,
         return EXIT_BAD_PARAMETER
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # A callback raced the shutdown that Ctrl-C or SIGTERM started (for example, it
+        # published on the context that had just closed): the node is stopping, not failing.
     finally:
         if node is not None:
             close = getattr(node, 'close', None)
