@@ -187,6 +187,11 @@ def run_composed(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # The supervisor shut the context down while an executor thread was waiting on it:
+        # that is how a composed episode ends, not a failure.
     finally:
         for instance in reversed(instances):
             close = getattr(instance, 'close', None)
