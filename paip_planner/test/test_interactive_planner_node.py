@@ -173,7 +173,9 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     expected = np.linalg.norm(far - START_XY)
     ros_graph.wait_until(lambda: any(abs(f.feedback.distance_m - expected) < 1e-6
                                      for f in feedback), 10.0, 'Reach feedback')
-    assert feedback[-1].feedback.mode == MotionIntent.MOTION
+    # the first feedback may still carry the previous goal's UNREACHABLE until the next replan
+    ros_graph.wait_until(lambda: any(f.feedback.mode == MotionIntent.MOTION for f in feedback),
+                         10.0, 'Reach feedback in MOTION mode')
     handle.cancel_goal_async()
     ros_graph.wait_until(result.done, 10.0, 'the canceled goal to end')
     assert result.result().result.reason == 'canceled'
