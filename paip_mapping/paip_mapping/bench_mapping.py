@@ -12,7 +12,6 @@ Writes DIR/bench_mapping.json and prints it.
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 import time
 import warnings
@@ -23,6 +22,7 @@ import torch
 from tqdm import tqdm
 
 from paip_mapping.cost_model import PoolObject, build_cost_map
+from paip_mapping.evaluate import write_report
 from paip_mapping.inference import Predictor, default_weights, load_model
 from paip_mapping.map_generator import STREAM_EVAL, map_rng, random_sample
 from paip_mapping.synthetic import DEFAULT_GEOMETRY
@@ -173,11 +173,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.skip_graph:
         result['graph_timer_only'] = bench_graph(args.seconds, 0.0)
         result['graph_fed_grids'] = bench_graph(args.seconds, args.grid_rate_hz)
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / 'bench_mapping.json', 'w', encoding='utf-8') as stream:
-        json.dump(result, stream, indent=2)
-        stream.write('\n')
-    print(json.dumps(result, indent=2))
+    write_report(args.out / 'bench_mapping.json', result)
     return 0
 
 

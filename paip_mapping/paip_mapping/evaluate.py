@@ -91,12 +91,17 @@ def main(argv: list[str] | None = None) -> int:
               'mask_rate': MASK_RATE, 'grid_size': GRID_SIZE, **metrics,
               **timing_summary(times), 'threads': 1, 'torch': torch.__version__,
               'paper_mse_8_32': 0.0284}
-    args.out.mkdir(parents=True, exist_ok=True)
-    with open(args.out / 'metrics.json', 'w', encoding='utf-8') as stream:
+    write_report(args.out / 'metrics.json', result)
+    return 0
+
+
+def write_report(path: Path, result: dict) -> None:
+    """Write a command's JSON result (closed at once, so nothing stays buffered) and show it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, 'w', encoding='utf-8') as stream:
         json.dump(result, stream, indent=2)
         stream.write('\n')
     print(json.dumps(result, indent=2))
-    return 0
 
 
 if __name__ == '__main__':
