@@ -24,8 +24,9 @@ def test_paced_lockstep_never_runs_ahead_of_the_real_time_factor(ros_graph):
     clock = ros_graph.subscribe(Clock, '/clock', qos_profile_sensor_data)
     clock.wait_for(count=10, timeout=30.0)
     sim0, wall0 = answered[-1], time.monotonic()
-    ros_graph.wait_until(lambda: time.monotonic() - wall0 > 3.0 and len(answered) > 0,
-                         timeout=30.0, what='three seconds of answered steps')
+    # it advances when every state is answered (however slowly a loaded machine answers) ...
+    ros_graph.wait_until(lambda: answered[-1] - sim0 >= 1.0, timeout=120.0,
+                         what='one second of sim time in answered steps')
     sim_elapsed, wall_elapsed = answered[-1] - sim0, time.monotonic() - wall0
-    assert sim_elapsed > 0.1, 'lockstep must advance when every state is answered'
+    # ... and never faster than the real-time factor allows
     assert sim_elapsed <= RTF * wall_elapsed * 1.05 + 0.05
