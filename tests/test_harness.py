@@ -68,10 +68,13 @@ def test_paip_topic_echo_field_and_explicit_type(ros_graph):
 def test_paip_topic_list_hz_and_node_list(ros_graph):
     ros_graph.start_script(TALKER, params={'rate_hz': 50.0})
     ros_graph.wait_for_publishers('/paip/motion_intent', timeout=20.0)
-    listing = subprocess.run([str(PAIP), 'topic', 'list', '-t'], env=ros_graph.env,
+    # Node names travel on ros_discovery_info, matched after the topic endpoints: on a loaded
+    # 2-core machine the default 0.5 s discovery window can miss them, so give both lists 3 s.
+    listing = subprocess.run([str(PAIP), 'topic', 'list', '-t', '--spin-time', '3'],
+                             env=ros_graph.env,
                              capture_output=True, text=True, timeout=60)
     assert '/paip/motion_intent [paip_msgs/msg/MotionIntent]' in listing.stdout
-    nodes = subprocess.run([str(PAIP), 'node', 'list'], env=ros_graph.env,
+    nodes = subprocess.run([str(PAIP), 'node', 'list', '--spin-time', '3'], env=ros_graph.env,
                            capture_output=True, text=True, timeout=60)
     assert '/intent_talker' in nodes.stdout.split()
     hz = subprocess.run([str(PAIP), 'topic', 'hz', '/paip/motion_intent', '--duration', '3.5'],

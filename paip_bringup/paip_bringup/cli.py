@@ -266,7 +266,9 @@ def build_parser(verbs: dict[str, tuple[str, str]]) -> argparse.ArgumentParser:
     node = sub.add_parser('node', help='inspect nodes (like ros2 node)')
     node_sub = node.add_subparsers(dest='node_verb', required=True)
     p = node_sub.add_parser('list', help='list nodes')
-    p.add_argument('--spin-time', type=float, default=0.5)
+    p.add_argument('--spin-time', type=float, default=0.5,
+                   help='seconds to wait for discovery first (default 0.5; node names arrive '
+                        'after topics, so raise it on a loaded machine)')
     p.set_defaults(func=cmd_node_list)
 
     for verb, (target, helptext) in sorted(verbs.items()):
