@@ -35,18 +35,21 @@ class Condition:
 
 
 def conditions(experiment: str) -> list[Condition]:
-    """The conditions of E3 (Fig. 5), E4 (Fig. 7) and E5 (Fig. 8)."""
+    """The conditions of E3 (Fig. 5), E4 (Fig. 7) and E5 (Fig. 8).
+
+    In E3 and E4 every movable object is operable (inoperable_probability 0): the paper's
+    variables are the object count and the fixed probability, and its stress test is "movable
+    objects at zero fixed probability", so fixation is the only way an object is inoperable.
+    """
+    def generated(objects: int, fixed: float, targets: int = 1) -> dict:
+        return {'object_count': objects, 'fixed_probability': fixed,
+                'inoperable_probability': 0.0, 'target_count': targets}
     if experiment == 'e3':
-        return [Condition(f'objects_{n}', {'object_count': n, 'fixed_probability': 0.0,
-                                           'target_count': 1}) for n in range(6, 16)]
+        return [Condition(f'objects_{n}', generated(n, 0.0)) for n in range(6, 16)]
     if experiment == 'e4':
-        return ([Condition(f'objects_{n}', {'object_count': n, 'fixed_probability': 0.1,
-                                            'target_count': 1}) for n in range(1, 7)]
-                + [Condition(f'fixed_{p:.1f}', {'object_count': 3, 'fixed_probability': p,
-                                                'target_count': 1})
-                   for p in (0.0, 0.1, 0.2, 0.3)]
-                + [Condition('targets_3', {'object_count': 3, 'fixed_probability': 0.1,
-                                           'target_count': 3})])
+        return ([Condition(f'objects_{n}', generated(n, 0.1)) for n in range(1, 7)]
+                + [Condition(f'fixed_{p:.1f}', generated(3, p)) for p in (0.0, 0.1, 0.2, 0.3)]
+                + [Condition('targets_3', generated(3, 0.1, targets=3))])
     if experiment == 'e5':
         return [Condition('fig8_cabinet', {'scenario_file': str(fig8_scenario_file())})]
     raise ValueError(f"unknown experiment '{experiment}' (e3, e4 or e5)")

@@ -25,7 +25,8 @@ from paip_bringup.graph import (
 )
 
 SCENARIO_FLAGS = (('seed', int), ('object_count', int), ('fixed_probability', float),
-                  ('target_count', int), ('fill_ratio', float))
+                  ('inoperable_probability', float), ('target_count', int),
+                  ('fill_ratio', float))
 
 
 def add_episode_arguments(parser: argparse.ArgumentParser) -> None:

@@ -41,6 +41,9 @@
     object_count: 6
     # Probability that a generated object is fixed.
     fixed_probability: 0.1
+    # Probability that a generated movable object is inoperable in one theta component (too
+    # stiff, too damped or too heavy for the arm to push).
+    inoperable_probability: 0.3
     # Targets in a generated scenario.
     target_count: 1
     # Fraction of the workspace the objects should cover; 0: the generator's default sizes.

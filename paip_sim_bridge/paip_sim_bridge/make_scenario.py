@@ -10,7 +10,8 @@ from __future__ import annotations
 import argparse
 import pathlib
 
-from paip_sim_bridge.scenario import SHAPES, GeneratorConfig, ScenarioError, generate
+from paip_sim_bridge.scenario import (INOPERABLE_PROBABILITY, SHAPES, GeneratorConfig,
+                                      ScenarioError, generate)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -20,6 +21,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--objects', type=int, default=6, help='1 to 15')
     parser.add_argument('--fixed-probability', type=float, default=0.1)
+    parser.add_argument('--inoperable-probability', type=float,
+                        default=INOPERABLE_PROBABILITY,
+                        help='chance that a movable object is inoperable in one theta component')
     parser.add_argument('--targets', type=int, default=1, help='1 to 3')
     parser.add_argument('--shapes', nargs='+', default=list(SHAPES), choices=SHAPES)
     parser.add_argument('--fill-ratio', type=float, default=0.0, help='0: default sizes')
@@ -28,6 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scenario = generate(GeneratorConfig(
             seed=args.seed, object_count=args.objects, fixed_probability=args.fixed_probability,
+            inoperable_probability=args.inoperable_probability,
             target_count=args.targets, shapes=tuple(args.shapes), fill_ratio=args.fill_ratio))
     except ScenarioError as error:
         parser.error(str(error))

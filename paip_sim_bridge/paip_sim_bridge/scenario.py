@@ -46,6 +46,15 @@ CIRCLE_SEGMENTS = 16
 MIN_HEIGHT_M = 0.15
 MAX_HEIGHT_M = 0.24
 INOPERABLE_PROBABILITY = 0.3
+# Where an operable object's true theta = [k N/m, c N s/m, f N] is drawn: what this arm can push.
+# paip_control clamps the planar push at 10 N and perception proves an object inoperable when
+# it resists more than 8 N at rest (paip_bringup.yaml), so an "operable" object must start
+# moving below 8 N (f <= 5 N plus c v at the 0.05 m/s approach, c <= 60: 3 N) and keep moving
+# under 10 N while pushed a few cm aside (k <= 80 N/m: 4 N at 5 cm). The first generator drew
+# up to theta_max (k 350, c 300, f 15): such objects are operable by theta_max but no push of
+# this arm moves them, so perception rightly called them inoperable and E3 (all movable, as in
+# the paper) lost half its episodes to "unreachable" targets inside them.
+OPERABLE_THETA_RANGE = ((10.0, 80.0), (5.0, 60.0), (0.5, 5.0))
 TARGET_IN_OBJECT_PROBABILITY = 0.5
 SCHEMA_VERSION = 1
 MAX_FRICTION_COEFFICIENT = 8.0
@@ -123,6 +132,7 @@ class Scenario:
     objects: list[ObjectSpec] = field(default_factory=list)
     targets: list[list[float]] = field(default_factory=list)
     fixed_probability: float = 0.0
+    inoperable_probability: float = 0.0
     fill_ratio: float = 0.0
     shapes: list[str] = field(default_factory=lambda: list(SHAPES))
     schema_version: int = SCHEMA_VERSION
@@ -285,6 +295,7 @@ class GeneratorConfig:
     seed: int = 0
     object_count: int = 6
     fixed_probability: float = 0.1
+    inoperable_probability: float = INOPERABLE_PROBABILITY
     target_count: int = 1
     shapes: tuple[str, ...] = SHAPES
     fill_ratio: float = 0.0
@@ -298,19 +309,26 @@ def _r(value: float) -> float:
     return round(float(value), DECIMALS)
 
 
-def draw_theta(rng: np.random.Generator) -> tuple[list[float], float]:
-    """Theta and mass of a movable object: operable, or (30 %) inoperable in one component.
+def draw_theta(rng: np.random.Generator,
+               inoperable_probability: float = INOPERABLE_PROBABILITY
+               ) -> tuple[list[float], float]:
+    """Theta and mass of a movable object: operable, or inoperable in one component.
 
-    Operable: k ~ U(10, 350) N/m, c ~ U(5, 300) N s/m, f ~ U(1, 15) N. Inoperable: one component
-    (chosen uniformly) drawn in [1.05, 2] x theta_max instead. Mass ~ U(0.3, 2.0) kg, raised to
-    at least c dt / 0.5 so that the explicit damping force stays stable at 240 Hz, and to
-    f / (mu_max g) so that the friction coefficient mu = f / (m g) stays below mu_max (Bullet
-    clamps combined friction at 10).
+    Operable: each component uniform in OPERABLE_THETA_RANGE (what the arm can push). With
+    ``inoperable_probability``, one component (chosen uniformly) is drawn in [1.05, 2] x
+    theta_max instead: a movable object the arm must not push (a spring too stiff, a damper
+    too strong, friction too high). Mass ~ U(0.3, 2.0) kg, raised to at least c dt / 0.5 so
+    that the explicit damping force stays stable at 240 Hz, and to f / (mu_max g) so that the
+    friction coefficient mu = f / (m g) stays below mu_max (Bullet clamps combined friction
+    at 10).
     """
-    theta = [rng.uniform(10.0, 350.0), rng.uniform(5.0, 300.0), rng.uniform(1.0, 15.0)]
-    if rng.random() < INOPERABLE_PROBABILITY:
-        i = int(rng.integers(0, 3))
-        theta[i] = rng.uniform(1.05, 2.0) * THETA_MAX[i]
+    theta = [rng.uniform(lo, hi) for lo, hi in OPERABLE_THETA_RANGE]
+    # every draw is made whatever the probability, so that the layout of a seed (positions,
+    # shapes, targets) does not depend on inoperable_probability: only theta does
+    inoperable = rng.random() < inoperable_probability
+    i, factor = int(rng.integers(0, 3)), rng.uniform(1.05, 2.0)
+    if inoperable:
+        theta[i] = factor * THETA_MAX[i]
     mass = max(rng.uniform(0.3, 2.0), 2.0 * theta[1] * PHYSICS_DT_S,
                theta[2] / (MAX_FRICTION_COEFFICIENT * GRAVITY_M_S2))
     return [_r(t) for t in theta], _r(mass + 10.0 ** -DECIMALS)
@@ -349,7 +367,7 @@ def _draw_object(rng: np.random.Generator, cfg: GeneratorConfig, index: int, sha
                  dims: list[float], vertices: list[list[float]]) -> ObjectSpec:
     """Fixedness, theta, mass and soft contact of one object (placed later)."""
     fixed = bool(rng.random() < cfg.fixed_probability)
-    theta, mass = draw_theta(rng)
+    theta, mass = draw_theta(rng, cfg.inoperable_probability)
     if fixed:
         theta = list(THETA_MAX)
     stiffness = _r(math.exp(rng.uniform(math.log(1.5e4), math.log(6e4))))
@@ -513,8 +531,10 @@ def generate(cfg: GeneratorConfig) -> Scenario:
         raise ScenarioError(f'object_count must be 1 to 15, got {cfg.object_count}')
     if not 1 <= cfg.target_count <= 3:
         raise ScenarioError(f'target_count must be 1 to 3, got {cfg.target_count}')
-    if not 0.0 <= cfg.fixed_probability <= 1.0 or not 0.0 <= cfg.fill_ratio <= 1.0:
-        raise ScenarioError('fixed_probability and fill_ratio must lie in [0, 1]')
+    if not all(0.0 <= v <= 1.0 for v in (cfg.fixed_probability, cfg.inoperable_probability,
+                                           cfg.fill_ratio)):
+        raise ScenarioError('fixed_probability, inoperable_probability and fill_ratio must lie '
+                            'in [0, 1]')
     shapes = tuple(cfg.shapes) or SHAPES
     bad = [s for s in shapes if s not in SHAPES]
     if bad:
@@ -536,4 +556,5 @@ def generate(cfg: GeneratorConfig) -> Scenario:
                     workspace_max_xy=[_r(v) for v in cfg.workspace_max_xy],
                     objects=objects, targets=targets,
                     fixed_probability=_r(cfg.fixed_probability),
+                    inoperable_probability=_r(cfg.inoperable_probability),
                     fill_ratio=_r(cfg.fill_ratio), shapes=list(shapes))

@@ -77,6 +77,11 @@ PARAMS = [
     ParamSpec('fixed_probability', 0.1, 'Probability that a generated object is fixed.',
               min=0.0, max=1.0,
               read_only=True),
+    ParamSpec('inoperable_probability', scenario.INOPERABLE_PROBABILITY,
+              'Probability that a generated movable object is inoperable in one theta '
+              'component (too stiff, too damped or too heavy for the arm to push).',
+              min=0.0, max=1.0,
+              read_only=True),
     ParamSpec('target_count', 1, 'Targets in a generated scenario.', min=1, max=3,
               read_only=True),
     ParamSpec('fill_ratio', 0.0, 'Fraction of the workspace the objects should cover; 0: the '
@@ -174,10 +179,11 @@ class SimBridgeNode(Node):
                                   p.inoperable_displacement_m, lo, hi, p.workspace_margin_m))
 
     def _generator(self, seed: int, object_count: int, fixed_probability: float,
-                   target_count: int, shapes: list[str], fill_ratio: float
-                   ) -> scenario.GeneratorConfig:
+                   inoperable_probability: float, target_count: int, shapes: list[str],
+                   fill_ratio: float) -> scenario.GeneratorConfig:
         return scenario.GeneratorConfig(
             seed=seed, object_count=object_count, fixed_probability=fixed_probability,
+            inoperable_probability=inoperable_probability,
             target_count=target_count, shapes=tuple(shapes), fill_ratio=fill_ratio,
             ee_height_m=self.p.ee_height_m, workspace_min_xy=tuple(self.p.workspace_min_xy),
             workspace_max_xy=tuple(self.p.workspace_max_xy))
@@ -189,8 +195,8 @@ class SimBridgeNode(Node):
             if p.scenario_file:
                 return self._check_workspace(scenario.load(p.scenario_file))
             return scenario.generate(self._generator(
-                p.seed, p.object_count, p.fixed_probability, p.target_count, p.shapes,
-                p.fill_ratio))
+                p.seed, p.object_count, p.fixed_probability, p.inoperable_probability,
+                p.target_count, p.shapes, p.fill_ratio))
         except scenario.ScenarioError as error:
             raise ParameterError(f'scenario refused: {error}') from None
 
@@ -333,7 +339,8 @@ class SimBridgeNode(Node):
             else:
                 new = scenario.generate(self._generator(
                     int(request.seed), int(request.object_count or p.object_count),
-                    float(request.fixed_probability), int(request.target_count or p.target_count),
+                    float(request.fixed_probability), float(request.inoperable_probability),
+                    int(request.target_count or p.target_count),
                     list(request.shapes) or list(scenario.SHAPES), float(request.fill_ratio)))
         except scenario.ScenarioError as error:
             response.success = False

@@ -115,3 +115,25 @@ def test_fill_ratio_reaches_dense_cabinets():
     boxes = make(3, object_count=12, fill_ratio=0.95, shapes=('box',)).achieved_fill_ratio()
     assert default < min(mixed)
     assert np.median(mixed) > 0.3 and boxes > 0.55
+
+
+def test_inoperable_probability_changes_theta_only():
+    """A seed's layout is the same at any inoperable_probability; at 0 all movable are operable."""
+    mixed = make(9, object_count=12, inoperable_probability=0.3)
+    operable = make(9, object_count=12, inoperable_probability=0.0)
+    assert [o.xy for o in mixed.objects] == [o.xy for o in operable.objects]
+    assert mixed.targets == operable.targets
+    assert all(o.operable() for o in operable.objects if not o.fixed)
+    assert not all(o.operable() for o in mixed.objects if not o.fixed)
+
+
+def test_operable_objects_are_pushable_by_the_arm():
+    """Operable theta stays inside the range the arm's 8 N stall bound and 10 N push allow."""
+    movable = [o for seed in range(20) for o in make(seed, object_count=10,
+                                                     inoperable_probability=0.0).objects
+               if not o.fixed]
+    theta = np.array([o.theta for o in movable])
+    for i, (lo, hi) in enumerate(sc.OPERABLE_THETA_RANGE):
+        assert lo <= theta[:, i].min() and theta[:, i].max() <= hi
+    # the force to start a push at the 0.05 m/s approach speed stays below the 8 N stall bound
+    assert np.max(theta[:, 2] + 0.05 * theta[:, 1]) < 8.0

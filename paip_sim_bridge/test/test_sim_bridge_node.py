@@ -80,11 +80,12 @@ def test_clock_proximity_ground_truth_and_scenario_services(ros_graph, tmp_path)
         response = ros_graph.call_service(LoadScenario, '/paip/sim/load_scenario',
                                           LoadScenario.Request(seed=seed, object_count=6,
                                                                fixed_probability=0.2,
+                                                               inoperable_probability=0.3,
                                                                target_count=2))
         assert response.success and response.object_count == 6, response.message
         assert len(response.targets) == 2
         expected = generate(GeneratorConfig(seed=seed, object_count=6, fixed_probability=0.2,
-                                            target_count=2))
+                                            inoperable_probability=0.3, target_count=2))
 
         def at_rest_poses(msg):
             return len(msg.objects) == 6 and all(
