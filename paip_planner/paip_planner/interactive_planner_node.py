@@ -47,6 +47,10 @@ PARAMS = (
     ParamSpec('perception_timeout_s', 15.0,
               'Sim seconds one object may be perceived before its estimate is used as it is.',
               min=0.1, max=1e6),
+    ParamSpec('unreachable_confirm_s', 3.0,
+              'Sim seconds a map-based proof that the task target is unreachable must hold '
+              'before the goal is given up; meanwhile the arm approaches it.',
+              min=0.0, max=1e6),
     ParamSpec('seed', 0, 'Seed of the planner optimiser.', min=0, max=2**31 - 1),
 )
 
@@ -65,7 +69,8 @@ class InteractivePlannerNode(PlannerNodeBase):
                                    free_first=self.p.free_first, expected_shape=(n, n),
                                    seed=self.p.seed)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
-                                         self.p.perception_timeout_s)
+                                         self.p.perception_timeout_s,
+                                         self.p.unreachable_confirm_s)
         self.grid: np.ndarray | None = None
         self.planned_version = -1                  # grid_version the planner has (worker)
         self.last_path: np.ndarray | None = None   # cell coordinates
@@ -143,9 +148,11 @@ class InteractivePlannerNode(PlannerNodeBase):
             if intent.mode == PERCEPTION:
                 goal = self._nearest_traversable(goal)
             result = self.planner.plan(start, goal, self.p.time_limit_s)
-            if not result.success:
-                intent = MotionIntention.planner_verdict(intent, result.reason)
-            elif not np.array_equal(start, ee_cells):
+            intent = self.intention.planner_verdict(
+                intent, '' if result.success else result.reason, now_s)
+            if intent.approach:
+                result = self._plan_approach(start, goal)
+            if result.success and not np.array_equal(start, ee_cells):
                 # the end effector is outside the map (arriving at the cabinet) or in a cell
                 # marked inoperable (it is in contact there): first move to the planned start
                 result.path = np.vstack([ee_cells, result.path])
@@ -164,6 +171,13 @@ class InteractivePlannerNode(PlannerNodeBase):
         with self.lock:
             self.last_intent = intent
         self._publish(path, result, reused, intent, task, grid_stamp, time.perf_counter() - t0)
+
+    def _plan_approach(self, start: np.ndarray, goal: np.ndarray):
+        """A plan to the reachable cell nearest an unreachable goal (its failure otherwise)."""
+        near = self.planner.nearest_reachable(start, goal)
+        if near is None:
+            return self.planner.plan(start, goal, self.p.time_limit_s)
+        return self.planner.plan(start, near, self.p.time_limit_s)
 
     def _nearest_traversable(self, goal: np.ndarray) -> np.ndarray:
         """The point if it lies in a map cell below cost 1, else the nearest such cell's centre.

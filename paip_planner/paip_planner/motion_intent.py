@@ -18,8 +18,15 @@ against another (or the arm pressing it into a wall) gives force without motion,
 no information, so Tr(P) stays high and the arm would press on for the rest of the episode
 (measured in the Fig. 8 cabinet: 40 s of sim time perceiving the plastic bottle jammed against
 the can). After the limit the current estimate is used as it is.
-4. Otherwise MOTION to the task target; a planner that proves the task target unreachable (not
-   connected, goal in an inoperable cell) turns that into UNREACHABLE.
+4. Otherwise MOTION to the task target; a planner that proves the task target unreachable turns
+   that into UNREACHABLE: at once when the target lies outside the map, and after the proof
+   has held for unreachable_confirm_s when it rests on the map (not connected, goal in an
+   inoperable cell). Why wait: the map is a belief that the skin keeps correcting (a
+   proximity-only blob, GridTopoNet's completion, an object grown across the target), and a
+   single cycle of it ended whole episodes (E3 objects_6 seed 0: 8.8 s in, while the arm was
+   still touching the objects around the target). Until then the intent is MOTION with
+   ``approach`` set: the planner heads for the reachable cell nearest the target, which
+   brings the skin to where the map is in doubt.
 """
 from __future__ import annotations
 
@@ -52,6 +59,7 @@ class Intent:
     target: np.ndarray
     object_id: int = 0
     reason: str = ''
+    approach: bool = False  # plan to the reachable cell nearest target (unconfirmed proof)
 
 
 def point_in_polygon(point: np.ndarray, polygon: np.ndarray) -> bool:
@@ -102,10 +110,13 @@ class MotionIntention:
     """Chooses the planning target from the task target, the current path and the memory pool."""
 
     def __init__(self, t_conf: float, margin_m: float = 0.005,
-                 perception_timeout_s: float = float('inf')):
+                 perception_timeout_s: float = float('inf'), unreachable_confirm_s: float = 0.0):
         self.t_conf = t_conf
         self.margin_m = margin_m
         self.perception_timeout_s = perception_timeout_s
+        self.unreachable_confirm_s = unreachable_confirm_s
+        self._proof_since_s: float | None = None
+        self._proof_target = np.full(2, np.nan)
         self.focus_id: int | None = None
         self._focus_since_s: float | None = None
         self._timed_out: set[int] = set()
@@ -163,12 +174,35 @@ class MotionIntention:
                           f'task target inside operable object {inside[0].id}: push it')
         return Intent(MOTION, task_target, 0, 'heading for the task target')
 
-    @staticmethod
-    def planner_verdict(intent: Intent, failure_reason: str) -> Intent:
-        """Turn a planner's proof of unreachability of the task target into UNREACHABLE."""
-        proven = any(text in failure_reason for text in (
-            'not connected', 'goal in an inoperable cell', 'goal outside the map'))
-        if intent.mode == MOTION and proven:
+    def planner_verdict(self, intent: Intent, failure_reason: str,
+                        now_s: float | None = None) -> Intent:
+        """The intent after the planner's answer for it ('' when it found a path).
+
+        A proof of unreachability of the task target becomes UNREACHABLE: at once for a target
+        outside the map, after unreachable_confirm_s of proofs in a row (node clock ``now_s``)
+        for one that rests on the map; before that, MOTION with ``approach`` set.
+        """
+        if intent.mode != MOTION:
+            self._proof_since_s = None   # perceiving changes the map: a fresh clock after it
+            return intent
+        if 'goal outside the map' in failure_reason:
             return Intent(UNREACHABLE, intent.target, 0,
                           f'task target unreachable: {failure_reason}')
-        return intent
+        proven = any(text in failure_reason for text in (
+            'not connected', 'goal in an inoperable cell'))
+        if not proven:
+            if not failure_reason:
+                self._proof_since_s = None
+            return intent
+        if (self._proof_since_s is None or now_s is None
+                or not np.array_equal(self._proof_target, intent.target)):
+            self._proof_since_s, self._proof_target = now_s, intent.target.copy()
+        held_s = 0.0 if now_s is None or self._proof_since_s is None \
+            else now_s - self._proof_since_s
+        if now_s is None or held_s >= self.unreachable_confirm_s:
+            return Intent(UNREACHABLE, intent.target, 0,
+                          f'task target unreachable: {failure_reason}'
+                          + (f' (for {held_s:.1f} s)' if held_s > 0.0 else ''))
+        return Intent(MOTION, intent.target, 0,
+                      f'approaching the task target: {failure_reason} (unconfirmed)',
+                      approach=True)

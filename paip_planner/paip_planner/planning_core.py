@@ -320,6 +320,20 @@ class GridPlanner:
             reasons.append(f'{tier}: {result.reason}')
         return PlanResult(False, reason='; '.join(reasons), solve_time_s=time.perf_counter() - t0)
 
+    def nearest_reachable(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
+        """Centre of the traversable cell nearest goal in start's component (None: start blocked).
+
+        Where to head while the goal itself is not (yet) reachable on the map.
+        """
+        labels = self._labels['operable']
+        h, w = labels.shape
+        c, r = int(np.clip(start[0], 0, w - 1)), int(np.clip(start[1], 0, h - 1))
+        if labels[r, c] < 0:
+            return None
+        rows, cols = np.nonzero(labels == labels[r, c])
+        k = int(np.argmin((cols + 0.5 - goal[0]) ** 2 + (rows + 0.5 - goal[1]) ** 2))
+        return np.array([cols[k] + 0.5, rows[k] + 0.5])
+
     def _connected(self, tier: str, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the cells of a and b lie in one 4-connected component of the tier."""
         labels = self._labels[tier]

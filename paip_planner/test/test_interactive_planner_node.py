@@ -160,7 +160,10 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     # a goal inside the inoperable object: aborted as unreachable, not left spinning
     inside = ORIGIN + np.array([80.5, 50.5]) * RES
     result = send(inside)
-    ros_graph.wait_until(result.done, 10.0, 'the unreachable goal to end')
+    # (first it approaches for unreachable_confirm_s = 3 s: the map may still change)
+    assert intents.wait_for(1, timeout=10.0, predicate=lambda m: m.mode == MotionIntent.MOTION
+                            and 'approaching' in m.reason)
+    ros_graph.wait_until(result.done, 30.0, 'the unreachable goal to end')
     assert not result.result().result.success
     assert 'unreachable' in result.result().result.reason
     assert intents.wait_for(1, timeout=5.0,

@@ -72,11 +72,37 @@ def test_target_in_inoperable_object_is_unreachable_in_operable_reachable():
 
 
 def test_planner_proof_of_unreachability():
-    intent = MotionIntention(0.5).update(TARGET, PATH, [])
-    verdict = MotionIntention.planner_verdict(intent, 'no path: start and goal are not connected')
+    intention = MotionIntention(0.5)
+    intent = intention.update(TARGET, PATH, [])
+    verdict = intention.planner_verdict(intent, 'no path: start and goal are not connected')
     assert verdict.mode == UNREACHABLE
-    timeout = MotionIntention.planner_verdict(intent, 'no exact solution within 0.01 s')
-    assert timeout.mode == MOTION
+    timeout = intention.planner_verdict(intent, 'no exact solution within 0.01 s')
+    assert timeout.mode == MOTION and not timeout.approach
+
+
+def test_a_map_based_proof_must_hold_before_the_target_is_given_up():
+    intention = MotionIntention(0.5, unreachable_confirm_s=3.0)
+    intent = intention.update(TARGET, PATH, [])
+    first = intention.planner_verdict(intent, 'goal in an inoperable cell', now_s=10.0)
+    assert first.mode == MOTION and first.approach
+    assert intention.planner_verdict(intent, 'goal in an inoperable cell', 12.9).approach
+    # a path found in between restarts the clock
+    assert intention.planner_verdict(intent, '', 13.0).mode == MOTION
+    again = intention.planner_verdict(intent, 'goal in an inoperable cell', 13.5)
+    assert again.mode == MOTION and again.approach
+    given_up = intention.planner_verdict(intent, 'goal in an inoperable cell', 16.5)
+    assert given_up.mode == UNREACHABLE and '3.0 s' in given_up.reason
+    # outside the map nothing the skin learns can help: at once
+    outside = intention.planner_verdict(intent, 'goal outside the map', 17.0)
+    assert outside.mode == UNREACHABLE
+
+
+def test_a_new_task_target_gets_its_own_confirmation_clock():
+    intention = MotionIntention(0.5, unreachable_confirm_s=3.0)
+    intent = intention.update(TARGET, PATH, [])
+    intention.planner_verdict(intent, 'goal in an inoperable cell', now_s=0.0)
+    other = intention.update(TARGET + 0.05, PATH, [])
+    assert intention.planner_verdict(other, 'goal in an inoperable cell', 4.0).approach
 
 
 def test_config_file_sets_exactly_the_declared_parameters():
