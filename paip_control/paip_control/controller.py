@@ -38,6 +38,8 @@ class ControllerConfig:
     compensate_coriolis: bool = True
     runaway_speed_rad_s: float = 2.0
     resume_speed_rad_s: float = 0.2
+    end_tolerance_m: float = 0.002
+    end_press_rate_m_s: float = 0.01
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -108,6 +110,8 @@ class ImpedanceController:
         self._last_time_s: float | None = None
         self._last_q: np.ndarray | None = None
         self._runaway = False
+        self._press_m = 0.0
+        self._press_goal: np.ndarray | None = None
 
     def set_plan(self, points_xy: np.ndarray, now_s: float) -> None:
         """A new plan (N x 2 points in the shelf plane, N = 0 means stop) received at now_s."""
@@ -133,6 +137,36 @@ class ImpedanceController:
         self._contact_time_s = None
         self._last_time_s = None
         self._last_q = None
+        self._press_m = 0.0
+        self._press_goal = None
+
+    def _press_at_end(self, goal: np.ndarray, arm_xy: np.ndarray, dt_s: float,
+                      speed_scale: float) -> np.ndarray:
+        """The reference at the end of the plan: the goal, pressed past while the arm is short.
+
+        Mid-path a blocked arm gets the full clamped push, since the reference runs ahead up
+        to lead_limit_m; at the end of the plan the reference stops at the goal, so the push
+        fell to K times the remaining error, and an object against the wrist held the arm
+        1.5 cm short for 50 s with 4.5 N (E3 objects_6 seed 1). So while the arm is further
+        than end_tolerance_m from the goal, the reference moves past the goal along the
+        remaining error at end_press_rate_m_s (scaled by the contact supervisor's speed
+        scale, so a rising force stops it), never beyond the same lead limit; within the
+        tolerance, or for a new goal, it is the goal again.
+        """
+        cfg = self.config
+        moved_goal = (self._press_goal is None
+                      or np.linalg.norm(goal - self._press_goal) > cfg.end_tolerance_m)
+        if moved_goal:
+            self._press_goal, self._press_m = goal.copy(), 0.0
+        error = goal - arm_xy
+        distance = float(np.linalg.norm(error))
+        if distance <= cfg.end_tolerance_m:
+            self._press_m = 0.0
+            return goal
+        rate = cfg.end_press_rate_m_s * float(np.clip(speed_scale, 0.0, 1.0))
+        grown = self._press_m + rate * dt_s
+        self._press_m = min(grown, max(0.0, self.lead_limit_m - distance))
+        return goal + error / distance * self._press_m
 
     def _runaway_check(self, qd: np.ndarray) -> str | None:
         """Why not to command (a joint far faster than any tracking needs), or None.
@@ -214,7 +248,12 @@ class ImpedanceController:
             if reason == '' and ref.at_end:
                 reason = 'at end of plan'
             state = ControlState.TRACK if reason == '' else ControlState.HOLD
-        x_d = np.array([ref.position[0], ref.position[1], self.config.ee_height_m])
+        position = ref.position
+        if ref.at_end and not action.backing_off:
+            position = self._press_at_end(ref.position, arm.x[:2], dt, action.speed_scale)
+            if self._press_m > 0.0:
+                reason = f'at end of plan, pressing on ({1e3 * self._press_m:.0f} mm past it)'
+        x_d = np.array([position[0], position[1], self.config.ee_height_m])
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home)
         command = compute_torque(arm, target, self.config.gains)

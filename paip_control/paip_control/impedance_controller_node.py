@@ -82,6 +82,12 @@ PARAMS = [
     ParamSpec('speed_m_s', 0.05, 'Cruise speed of the reference along the plan, m/s.',
               0.0, 0.5),
     ParamSpec('accel_m_s2', 0.25, 'Acceleration of the reference, m/s^2.', 0.001, 5.0),
+    ParamSpec('end_tolerance_m', 0.002,
+              'At the end of the plan, an arm further than this from the goal is pressed on, m.',
+              0.0, 0.1),
+    ParamSpec('end_press_rate_m_s', 0.01,
+              'How fast the reference moves past the goal while the arm is held short of it '
+              '(0: never), m/s.', 0.0, 0.5),
     ParamSpec('plan_timeout_s', 1.0, 'A plan older than this (sim time) is stale: hold. 0: never.',
               0.0, 3600.0),
     ParamSpec('force_limit_n', 15.0, 'Contact-force limit on the skin, N.', 0.1, 500.0),
@@ -151,7 +157,8 @@ class ImpedanceControllerNode(Node):
             ee_height_m=p.ee_height_m, speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
-            resume_speed_rad_s=p.resume_speed_rad_s, gains=gains, safety=safety)
+            resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
+            end_press_rate_m_s=p.end_press_rate_m_s, gains=gains, safety=safety)
         self.controller = ImpedanceController(self.model, config)
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None

@@ -136,13 +136,15 @@ def test_bad_inputs_are_refused():
     assert strongest_contact([1.0, np.nan, 3.0], [(1, 0, 0), (0, 1, 0), (0, 0, 1)]).force_n == 3
 
 
-def run_closed_loop(boxes=(), seconds=12.0, path=L_PATH, force_limit_n=15.0, delay_steps=0):
+def run_closed_loop(boxes=(), seconds=12.0, path=L_PATH, force_limit_n=15.0, delay_steps=0,
+                    **config):
     """The controller on our own PyBullet arm; each command applied delay_steps steps late."""
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
     bodies = [sim.add_box(*b) for b in boxes]
     ctl = ImpedanceController(arm, ControllerConfig(
-        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=force_limit_n)))
+        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=force_limit_n),
+        **config))
     ctl.set_plan(path, 0.0)
     log = {'err': [], 'force': [], 'cross': [], 'state': [], 'speed': []}
     pending = [np.zeros(7)] * delay_steps
@@ -193,6 +195,36 @@ def test_light_box_is_pushed_and_fixed_box_stays_under_the_force_limit():
     assert max(fixed['force']) > 3.0                 # it did push
     assert max(fixed['force']) < 15.0
     assert 'BACKOFF' in fixed['state'] or 'HOLD' in fixed['state']
+
+
+def test_an_arm_held_short_of_the_plan_end_is_pressed_on_up_to_the_lead_limit(model):
+    # The arm is held 1.5 cm short of the plan's end (an object against the wrist): the
+    # reference must move past the goal until the spring reaches the clamped push, and be
+    # the goal again once the arm gets there.
+    ctl = ImpedanceController(model, ControllerConfig(q_home=HOME, tactile_timeout_s=0.0,
+                                                      plan_timeout_s=0.0))
+    home_xy = model.pose(HOME)[0][:2]
+    goal = home_xy + np.array([0.0, 0.015])
+    ctl.set_plan(np.array([home_xy, goal]), 0.0)
+    still = np.zeros(7)
+    references = []
+    for i in range(int(6.0 / DT)):
+        result = ctl.update(HOME, still, i * DT)
+        references.append(result.reference[:2].copy())
+    lead = np.linalg.norm(references[-1] - home_xy)
+    assert lead == pytest.approx(ctl.lead_limit_m, abs=1e-6)   # clamp force / stiffness
+    assert references[-1][1] > goal[1] + 0.005                 # past the goal, along the error
+    assert 'pressing on' in result.reason
+    ahead = [r[1] - goal[1] for r in references]
+    assert np.all(np.diff(ahead) >= -1e-12)                    # it grows, never jumps back
+    # the arm gets there (the object gave way): the reference is the goal again
+    q = HOME.copy()
+    for _ in range(5):   # Gauss-Newton on the planar position
+        q = q + np.linalg.pinv(model.jacobian(q)[:2]) @ (goal - model.pose(q)[0][:2])
+    assert np.linalg.norm(model.pose(q)[0][:2] - goal) < 1e-4
+    result = ctl.update(q, still, 6.0 + DT)
+    np.testing.assert_allclose(result.reference[:2], goal, atol=1e-9)
+    assert 'pressing' not in result.reason
 
 
 def hold_home(gains, seconds=1.0):
