@@ -52,6 +52,8 @@ RECORDED_TOPICS = (
     ('/paip/motion_intent', 'paip_msgs/msg/MotionIntent', False),
     ('/paip/planner/stats', 'paip_msgs/msg/PlannerStats', False),
     ('/paip/tactile', 'paip_msgs/msg/TactileArray', False),
+    ('/joint_states', 'sensor_msgs/msg/JointState', False),
+    ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', False),
 )
 STATE_NAMES = {InteractionObject.UNMODELLED: 'unmodelled',
                InteractionObject.ESTIMATING: 'estimating',

@@ -34,6 +34,15 @@ Design choices (why):
   inoperable: with a controller that backs off earlier, set stall_force_n below its limit and
   accept that an object the arm cannot move within its force limit is reported inoperable
   (it is, for that arm).
+- The bound test runs only near the first touch (stall_max_displacement_m), so an object that
+  slid a few cm and then jammed (against a wall or a fixed object) passed it forever: its
+  dx makes k_max dx larger than any force the arm has, and the arm pressed on it for the rest
+  of the episode (E3 objects_6 seed 0: 10.2 N for 30 s on a box jammed against the right
+  wall). The blocked test catches that case: at least stall_force_n held with the contact at
+  rest (|dx_dot| under velocity_deadband_m_s) for blocked_samples consecutive frames. It is
+  not sound against theta_max like the bound (a spring held in balance at that force looks
+  the same), but the conclusion is the same one the bound draws at a lowered stall_force_n:
+  this arm cannot move the object any further, so it is inoperable for it. 0 turns it off.
 """
 from __future__ import annotations
 
@@ -62,6 +71,7 @@ class EstimatorConfig:
     stall_samples: int = 6
     stall_max_displacement_m: float = 0.01
     confidence_z: float = 2.0
+    blocked_samples: int = 120
 
 
 class ThetaEstimator:
@@ -85,6 +95,7 @@ class ThetaEstimator:
         self.static = 0
         self._consecutive_rejections = 0
         self._stall_run = 0
+        self._blocked_run = 0
         self.stalled = False
         self.stall_force_n = 0.0
         self.stall_time_s: float | None = None
@@ -173,19 +184,12 @@ class ThetaEstimator:
         has moved at most stall_max_displacement_m from the first touch: the test is for force
         without displacement; an object that moves is judged by its estimate. Why: operable
         cylinders that slid sideways 3 to 5 cm pushed back more than the one-dimensional bound
-        along the first push direction allows (6 false flags in 100 benchmark objects).
+        along the first push direction allows (6 false flags in 100 benchmark objects). The
+        blocked test (module docstring) runs wherever the object is.
         """
-        if moved_m > self.config.stall_max_displacement_m:
-            self._stall_run = 0
-            return False
-        k_max, c_max, _ = self.theta_max
-        bound = (k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0)
-                 + self.config.stall_force_n)
-        if force_n <= bound:
-            self._stall_run = 0
-            return False
-        self._stall_run += 1
-        if self._stall_run < self.config.stall_samples:
+        over_bound = self._bound_exceeded(dx_m, dx_dot_m_s, force_n, moved_m)
+        held = self._held_at_rest(dx_dot_m_s, force_n)   # both run counters advance each frame
+        if not (over_bound or held):
             return False
         self.stall_force_n = max(self.stall_force_n, force_n)
         if self.stalled:
@@ -193,6 +197,28 @@ class ThetaEstimator:
         self.stalled = True
         self.stall_time_s = stamp_s
         return True
+
+    def _bound_exceeded(self, dx_m: float, dx_dot_m_s: float, force_n: float,
+                        moved_m: float) -> bool:
+        """The capability bound, stall_samples frames in a row, near the first touch."""
+        cfg = self.config
+        k_max, c_max, _ = self.theta_max
+        bound = k_max * max(dx_m, 0.0) + c_max * max(dx_dot_m_s, 0.0) + cfg.stall_force_n
+        if moved_m > cfg.stall_max_displacement_m or force_n <= bound:
+            self._stall_run = 0
+            return False
+        self._stall_run += 1
+        return self._stall_run >= cfg.stall_samples
+
+    def _held_at_rest(self, dx_dot_m_s: float, force_n: float) -> bool:
+        """At least stall_force_n with the contact at rest, blocked_samples frames in a row."""
+        cfg = self.config
+        if (cfg.blocked_samples <= 0 or force_n < cfg.stall_force_n
+                or abs(dx_dot_m_s) >= cfg.velocity_deadband_m_s):
+            self._blocked_run = 0
+            return False
+        self._blocked_run += 1
+        return self._blocked_run >= cfg.blocked_samples
 
     def _gate(self, phi: np.ndarray, y: float) -> bool:
         """Innovation gate at gate_sigma once warm; reopens after a run of rejections."""
