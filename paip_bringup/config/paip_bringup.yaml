@@ -49,9 +49,16 @@ interactive_planner:
 # at rest is reported inoperable, as it is for this arm (the estimator's docstring allows
 # this). The cost: operable objects with f in (8, 15] N (the generator draws f ~ U(1, 15)) are
 # avoided instead of pushed; theta_max (20 N) still scales every cost.
+# The blocked test catches what the bound cannot: an object that slid and then jammed (against
+# a wall, a fixed object, its neighbours) and that the arm presses at rest. The arm's push is
+# 10 N split over its contacts, and in E3 jammed objects held it at 7 to 10 N for the rest of
+# the episode; an operable object of the generator (f <= 5 N) that is at rest under 6 N for
+# 2 s is not moving for this arm.
 tactile_estimator:
   ros__parameters:
     stall_force_n: 8.0
+    blocked_force_n: 6.0
+    blocked_samples: 240
 
 # The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
 # `--planner model|simulation` (the runner sets `method`).

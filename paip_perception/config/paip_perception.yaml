@@ -20,7 +20,8 @@
     stall_force_n: 21.0
     stall_samples: 6
     stall_max_displacement_m: 0.01
-    blocked_samples: 120
+    blocked_force_n: 21.0
+    blocked_samples: 240
     confidence_z: 2.0
     reuse_angle_deg: 30.0
     onset_skip_samples: 2

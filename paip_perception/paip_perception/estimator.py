@@ -38,7 +38,7 @@ Design choices (why):
   slid a few cm and then jammed (against a wall or a fixed object) passed it forever: its
   dx makes k_max dx larger than any force the arm has, and the arm pressed on it for the rest
   of the episode (E3 objects_6 seed 0: 10.2 N for 30 s on a box jammed against the right
-  wall). The blocked test catches that case: at least stall_force_n held with the contact at
+  wall). The blocked test catches that case: at least blocked_force_n held with the contact at
   rest (|dx_dot| under velocity_deadband_m_s) for blocked_samples consecutive frames. It is
   not sound against theta_max like the bound (a spring held in balance at that force looks
   the same), but the conclusion is the same one the bound draws at a lowered stall_force_n:
@@ -71,7 +71,8 @@ class EstimatorConfig:
     stall_samples: int = 6
     stall_max_displacement_m: float = 0.01
     confidence_z: float = 2.0
-    blocked_samples: int = 120
+    blocked_force_n: float = 21.0
+    blocked_samples: int = 240
 
 
 class ThetaEstimator:
@@ -211,9 +212,9 @@ class ThetaEstimator:
         return self._stall_run >= cfg.stall_samples
 
     def _held_at_rest(self, dx_dot_m_s: float, force_n: float) -> bool:
-        """At least stall_force_n with the contact at rest, blocked_samples frames in a row."""
+        """At least blocked_force_n with the contact at rest, blocked_samples frames in a row."""
         cfg = self.config
-        if (cfg.blocked_samples <= 0 or force_n < cfg.stall_force_n
+        if (cfg.blocked_samples <= 0 or force_n < cfg.blocked_force_n
                 or abs(dx_dot_m_s) >= cfg.velocity_deadband_m_s):
             self._blocked_run = 0
             return False

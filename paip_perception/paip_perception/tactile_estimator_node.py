@@ -62,10 +62,13 @@ PARAMS = [
     ParamSpec('stall_max_displacement_m', 0.01,
               'The stall test runs only while the contact has moved at most this far, m.',
               0.0, 1.0),
-    ParamSpec('blocked_samples', 120,
-              'Consecutive tactile frames of at least stall_force_n with the contact at rest '
-              'that prove an object blocked (inoperable for this arm; 120: 1 s of the bridge skin'
-              ' at 120 Hz); 0: off.', 0, 100000),
+    ParamSpec('blocked_force_n', 21.0,
+              'Force held with the contact at rest for blocked_samples frames that proves an '
+              'object blocked (inoperable for this arm); keep below the push of the arm, N.',
+              0.5, 1000.0),
+    ParamSpec('blocked_samples', 240,
+              'Consecutive tactile frames of the blocked test (240: 2 s of the bridge skin at '
+              '120 Hz); 0: off.', 0, 100000),
     ParamSpec('confidence_z', 2.0, 'z of the lower bound that proves a limit before converging.',
               0.0, 10.0),
     ParamSpec('reuse_angle_deg', 30.0, 'A re-touch within this angle keeps the dx reference.',
@@ -141,7 +144,8 @@ class TactileEstimatorNode(Node):
                             p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
                             p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
                             p.min_samples, p.stall_force_n, p.stall_samples,
-                            p.stall_max_displacement_m, p.confidence_z, p.blocked_samples),
+                            p.stall_max_displacement_m, p.confidence_z, p.blocked_force_n,
+                            p.blocked_samples),
             InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples,
                               velocity_source=p.velocity_source,
                               direction_mode=p.direction_mode, block_samples=p.block_samples,

@@ -127,7 +127,7 @@ def test_reset_forgets():
 
 def test_an_object_that_slid_then_jammed_is_found_blocked():
     """Moved 3 cm (past the bound test's reach), then held at 10 N without motion for 1 s."""
-    est = ThetaEstimator(EstimatorConfig(stall_force_n=8.0, blocked_samples=120))
+    est = ThetaEstimator(EstimatorConfig(blocked_force_n=8.0, blocked_samples=120))
     for _ in range(119):
         assert not est.observe_frame(0.03, 0.0, 10.0, moved_m=0.03)
     assert est.observe_frame(0.03, 0.0, 10.0, moved_m=0.03, stamp_s=5.0)
@@ -135,12 +135,12 @@ def test_an_object_that_slid_then_jammed_is_found_blocked():
 
 
 def test_motion_or_a_light_push_is_not_blocked():
-    est = ThetaEstimator(EstimatorConfig(stall_force_n=8.0, blocked_samples=120))
+    est = ThetaEstimator(EstimatorConfig(blocked_force_n=8.0, blocked_samples=120))
     for i in range(400):
         # sliding at 1 cm/s under 10 N, then at rest under 6 N, then a run cut by motion
         assert not est.observe_frame(0.03, 0.01, 10.0, moved_m=0.03)
         assert not est.observe_frame(0.03, 0.0, 6.0, moved_m=0.03)
         assert not est.observe_frame(0.03, 0.0 if i % 100 else 0.02, 10.0, moved_m=0.03)
     assert not est.stalled
-    off = ThetaEstimator(EstimatorConfig(stall_force_n=8.0, blocked_samples=0))
+    off = ThetaEstimator(EstimatorConfig(blocked_force_n=8.0, blocked_samples=0))
     assert not any(off.observe_frame(0.03, 0.0, 10.0, moved_m=0.03) for _ in range(500))
