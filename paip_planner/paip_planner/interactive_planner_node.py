@@ -25,7 +25,7 @@ from paip_planner.motion_intent import (MODE_NAMES, PERCEPTION, UNREACHABLE, Int
                                         MotionIntention)
 from paip_planner.planner_node_base import (EE_HEIGHT, REACH, THROTTLE_S, WORKSPACE,
                                             PlannerNodeBase)
-from paip_planner.planning_core import GridPlanner, choose_path
+from paip_planner.planning_core import Commitment, GridPlanner, choose_path
 from paip_planner.ros_convert import pool_from_msg
 
 PARAMS = (
@@ -47,6 +47,9 @@ PARAMS = (
     ParamSpec('perception_timeout_s', 15.0,
               'Sim seconds one object may be perceived before its estimate is used as it is.',
               min=0.1, max=1e6),
+    ParamSpec('switch_improvement', 0.1,
+              'A fresh plan replaces the rest of the one being followed only when its cost J is '
+              'lower by this fraction (0: always take the fresh plan).', min=0.0, max=1.0),
     ParamSpec('unreachable_confirm_s', 3.0,
               'Sim seconds a map-based proof that the task target is unreachable must hold '
               'before the goal is given up; meanwhile the arm approaches it.',
@@ -68,6 +71,8 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.planner = GridPlanner(range_cells=self.p.range_cells, cost_weight=self.p.cost_weight,
                                    free_first=self.p.free_first, expected_shape=(n, n),
                                    seed=self.p.seed)
+        self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
+                           if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
                                          self.p.perception_timeout_s,
                                          self.p.unreachable_confirm_s)
@@ -158,7 +163,8 @@ class InteractivePlannerNode(PlannerNodeBase):
                 result.path = np.vstack([ee_cells, result.path])
         self.replans += 1
         path, reused = choose_path(result, self.last_path, self.planner.cost,
-                                   allow_reuse=intent.mode != UNREACHABLE)
+                                   allow_reuse=intent.mode != UNREACHABLE,
+                                   commitment=self.commitment)
         if result is None or not result.success:
             self.failures += 1
             self.get_logger().warn(

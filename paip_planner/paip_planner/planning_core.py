@@ -382,15 +382,73 @@ class GridPlanner:
                           operational_cost=op_cost)
 
 
-def choose_path(result: PlanResult | None, last_path: np.ndarray | None, cost: np.ndarray,
-                allow_reuse: bool = True) -> tuple[np.ndarray | None, bool]:
-    """(path to publish, reused?) after a replan: the fresh path, else the last valid one.
+@dataclass(frozen=True)
+class Commitment:
+    """When a fresh plan may replace the one being followed (hysteresis against thrashing).
 
-    The last path is reused only while it is still exactly clear on the current map (a map that
-    now puts an inoperable object across it must not be followed); None means hold.
+    RRT-Connect answers every 20 ms with a different random path; followed as they come, paths
+    through the clutter that alternate between sides of an object left the arm dithering on
+    the spot for 30 s (E3 objects_10 seed 1: new plans via x = 0.43 and x = 0.66 in turn).
+    The remainder of the last path is kept while it is still exactly clear, still ends at the
+    same goal, starts within ``max_offset_cells`` of the arm, and the fresh path is not better
+    by ``improvement`` (a fraction of J = length + cost_weight * operational cost).
+    """
+
+    cost_weight: float = 10.0
+    improvement: float = 0.1
+    max_offset_cells: float = 3.0
+
+
+def path_objective(cost: np.ndarray, path: np.ndarray, cost_weight: float) -> float:
+    """J = length + w * integral of operational cost along the path (cells)."""
+    length, op_cost = gg.path_length_and_cost(cost, path)
+    return length + cost_weight * op_cost
+
+
+def path_remainder(path: np.ndarray, point: np.ndarray) -> tuple[np.ndarray, float]:
+    """The polyline ahead of point's projection onto it (starting there), and point's offset."""
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    denom = np.maximum(np.sum(ab * ab, axis=1), 1e-18)
+    t = np.clip(np.sum((point - a) * ab, axis=1) / denom, 0.0, 1.0)
+    projections = a + t[:, None] * ab
+    offsets = np.linalg.norm(point - projections, axis=1)
+    k = int(np.argmin(offsets))
+    return np.vstack([projections[k], path[k + 1:]]), float(offsets[k])
+
+
+def committed_remainder(fresh: np.ndarray, last_path: np.ndarray | None, cost: np.ndarray,
+                        commitment: Commitment) -> np.ndarray | None:
+    """The rest of the last path, from fresh's start, when it is kept (Commitment), else None."""
+    if last_path is None or len(last_path) < 2 or len(fresh) < 2:
+        return None
+    if np.linalg.norm(last_path[-1] - fresh[-1]) > 0.5:
+        return None   # another goal
+    rest, offset = path_remainder(last_path, fresh[0])
+    if offset > commitment.max_offset_cells:
+        return None
+    rest = np.vstack([fresh[0], rest]) if offset > 0.0 else rest
+    if not gg.path_is_clear(cost, rest):
+        return None
+    j_fresh = path_objective(cost, fresh, commitment.cost_weight)
+    j_rest = path_objective(cost, rest, commitment.cost_weight)
+    return rest if j_fresh > (1.0 - commitment.improvement) * j_rest else None
+
+
+def choose_path(result: PlanResult | None, last_path: np.ndarray | None, cost: np.ndarray,
+                allow_reuse: bool = True, commitment: Commitment | None = None
+                ) -> tuple[np.ndarray | None, bool]:
+    """(path to publish, last path kept?) after a replan: the fresh path, else the last one.
+
+    With a commitment, the remainder of the last path stays while the fresh one is not clearly
+    better (Commitment). When the replan fails, the last path is reused only while it is still
+    exactly clear on the current map (a map that now puts an inoperable object across it must
+    not be followed); None means hold.
     """
     if result is not None and result.success:
-        return result.path, False
+        kept = (committed_remainder(result.path, last_path, cost, commitment)
+                if commitment is not None and allow_reuse else None)
+        return (kept, True) if kept is not None else (result.path, False)
     if allow_reuse and last_path is not None and gg.path_is_clear(cost, last_path):
         return last_path, True
     return None, False

@@ -188,3 +188,28 @@ def test_failed_replan_reuses_the_last_path_only_while_it_is_still_clear():
     assert choose_path(failed, last, grid) == (None, False)
     assert choose_path(failed, last, np.zeros((20, 20)), allow_reuse=False) == (None, False)
     assert choose_path(failed, None, grid) == (None, False)
+
+
+def test_commitment_keeps_the_followed_path_unless_the_fresh_one_is_clearly_better():
+    from paip_planner.planning_core import Commitment, PlanResult, choose_path
+    grid = np.zeros((20, 20))
+    commit = Commitment(cost_weight=10.0, improvement=0.1)
+    last = np.array([[1.5, 10.5], [10.5, 16.5], [18.5, 10.5]])    # bends up, length 20.8
+    # from the arm at the start: a fresh path bending down the same amount is no better
+    mirrored = PlanResult(True, path=np.array([[1.5, 10.5], [10.5, 4.5], [18.5, 10.5]]))
+    path, kept = choose_path(mirrored, last, grid, commitment=commit)
+    assert kept and np.allclose(path, last)
+    # a straight fresh path is 18 % shorter: it replaces the bent one
+    straight = PlanResult(True, path=np.array([[1.5, 10.5], [18.5, 10.5]]))
+    path, kept = choose_path(straight, last, grid, commitment=commit)
+    assert not kept and path is straight.path
+    assert choose_path(straight, last, grid, commitment=Commitment(improvement=0.2))[1]
+    # the arm has moved along the last path: what is kept starts where it is
+    moved = PlanResult(True, path=np.array([[6.0, 13.5], [10.5, 4.5], [18.5, 10.5]]))
+    path, kept = choose_path(moved, last, grid, commitment=commit)
+    assert kept and np.allclose(path, [[6.0, 13.5], [10.5, 16.5], [18.5, 10.5]])
+    # another goal, or an inoperable object across the rest: the fresh path
+    other_goal = PlanResult(True, path=np.array([[1.5, 10.5], [10.5, 4.5], [18.5, 3.5]]))
+    assert choose_path(other_goal, last, grid, commitment=commit)[1] is False
+    grid[13:16, 9:12] = 1.0
+    assert choose_path(mirrored, last, grid, commitment=commit)[1] is False
