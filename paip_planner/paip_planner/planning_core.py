@@ -427,7 +427,9 @@ def committed_remainder(fresh: np.ndarray, last_path: np.ndarray | None, cost: n
     rest, offset = path_remainder(last_path, fresh[0])
     if offset > commitment.max_offset_cells:
         return None
-    rest = np.vstack([fresh[0], rest]) if offset > 0.0 else rest
+    # from the arm straight to the next vertex: a path that kept the projection as well would
+    # gain a vertex every cycle (measured: 1,000-vertex paths and 0.5 s replans after 20 s)
+    rest = np.vstack([fresh[0], rest[1:]])
     if not gg.path_is_clear(cost, rest):
         return None
     j_fresh = path_objective(cost, fresh, commitment.cost_weight)

@@ -208,6 +208,12 @@ def test_commitment_keeps_the_followed_path_unless_the_fresh_one_is_clearly_bett
     moved = PlanResult(True, path=np.array([[6.0, 13.5], [10.5, 4.5], [18.5, 10.5]]))
     path, kept = choose_path(moved, last, grid, commitment=commit)
     assert kept and np.allclose(path, [[6.0, 13.5], [10.5, 16.5], [18.5, 10.5]])
+    # followed for many cycles, the kept path never grows
+    for step in range(200):
+        arm = path[0] + 0.02 * (path[1] - path[0]) + np.array([0.0, 0.01 * (step % 3)])
+        path, kept = choose_path(PlanResult(True, path=np.vstack([arm, moved.path[1:]])),
+                                 path, grid, commitment=commit)
+        assert kept and len(path) <= 3
     # another goal, or an inoperable object across the rest: the fresh path
     other_goal = PlanResult(True, path=np.array([[1.5, 10.5], [10.5, 4.5], [18.5, 3.5]]))
     assert choose_path(other_goal, last, grid, commitment=commit)[1] is False
