@@ -16,6 +16,8 @@
     t_conf: 0.5                   # Tr(P) at or below which an object counts as modelled
     footprint_margin_m: 0.005     # an object lies on the path when within this of it
     perception_timeout_s: 15.0    # sim s one object may be perceived; then its estimate is used
+    inflation_radius_m: 0.03      # cells this close to an inoperable cell cost at least...
+    inflation_cost: 0.9           # ...this (the wrist around the planned point); 0 m: off
     switch_improvement: 0.1       # a fresh plan replaces the followed one when J is this much lower
     unreachable_confirm_s: 3.0    # sim s a map-based unreachability proof must hold to give up
     seed: 0

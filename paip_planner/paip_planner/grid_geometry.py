@@ -131,3 +131,32 @@ def component_labels(traversable: np.ndarray) -> np.ndarray:
     for k in range(n):
         labels[rows_s[k], starts[k]:ends[k]] = roots[k]
     return labels
+
+
+def inflate_inoperable(cost: np.ndarray, radius_cells: float, inflated_cost: float) -> np.ndarray:
+    """``cost`` with the cells near inoperable ones raised to ``inflated_cost`` (a copy).
+
+    Cells within radius_cells of an inoperable cell cost at least inflated_cost (below 1: still
+    traversable), as Nav2's inflation layer grows obstacles. Why: the planner moves the end
+    effector as a point, but the wrist around it is about 5 cm in radius and met inoperable
+    objects beside a free path (the Fig. 8 water bottle pinned the wrist for 100 s while the
+    point path passed 2 cm from it). Inflated cells are left to the
+    operable tier and cost what a heavy push costs, so a clear path is preferred where one
+    exists, and the cell stays reachable where none does (a target close to a fixed object).
+    """
+    inoperable = cost >= INOPERABLE
+    r = int(np.floor(radius_cells))
+    if r <= 0 or not inoperable.any():
+        return cost
+    near = np.zeros_like(inoperable)
+    h, w = cost.shape
+    for dr in range(-r, r + 1):
+        for dc in range(-r, r + 1):
+            if dr * dr + dc * dc > radius_cells * radius_cells:
+                continue
+            near[max(dr, 0):h + min(dr, 0), max(dc, 0):w + min(dc, 0)] |= \
+                inoperable[max(-dr, 0):h + min(-dr, 0), max(-dc, 0):w + min(-dc, 0)]
+    out = cost.copy()
+    grow = near & ~inoperable
+    out[grow] = np.maximum(out[grow], inflated_cost)
+    return out

@@ -47,6 +47,11 @@ PARAMS = (
     ParamSpec('perception_timeout_s', 15.0,
               'Sim seconds one object may be perceived before its estimate is used as it is.',
               min=0.1, max=1e6),
+    ParamSpec('inflation_radius_m', 0.03,
+              'Cells this close to an inoperable cell cost at least inflation_cost (the wrist '
+              'around the planned point), m; 0: off.', min=0.0, max=0.2),
+    ParamSpec('inflation_cost', 0.9, 'Cost of inflated cells (below 1: still traversable).',
+              min=0.0, max=0.999),
     ParamSpec('switch_improvement', 0.1,
               'A fresh plan replaces the rest of the one being followed only when its cost J is '
               'lower by this fraction (0: always take the fresh plan).', min=0.0, max=1.0),
@@ -70,7 +75,10 @@ class InteractivePlannerNode(PlannerNodeBase):
         n = self.p.grid_size
         self.planner = GridPlanner(range_cells=self.p.range_cells, cost_weight=self.p.cost_weight,
                                    free_first=self.p.free_first, expected_shape=(n, n),
-                                   seed=self.p.seed)
+                                   seed=self.p.seed,
+                                   inflation_radius_cells=(self.p.inflation_radius_m
+                                                           / self.frame.resolution_m),
+                                   inflation_cost=self.p.inflation_cost)
         self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,

@@ -250,8 +250,11 @@ class GridPlanner:
                  free_first: bool = True, free_fraction: float = 0.4,
                  cost_aware: bool = True,
                  expected_shape: tuple[int, int] | None = None, seed: int = 0,
-                 solver_factory=None):
+                 solver_factory=None, inflation_radius_cells: float = 0.0,
+                 inflation_cost: float = 0.9):
         self.range_cells = range_cells
+        self.inflation_radius_cells = inflation_radius_cells
+        self.inflation_cost = inflation_cost
         self.cost_weight = cost_weight
         self.free_first = free_first
         self.free_fraction = free_fraction
@@ -267,7 +270,8 @@ class GridPlanner:
 
     def set_map(self, cost: np.ndarray) -> None:
         """Validate and load a cost grid in [0, 1] (1 inoperable); ValueError on a bad grid."""
-        grid = validate_grid(cost, self.expected_shape)
+        grid = gg.inflate_inoperable(validate_grid(cost, self.expected_shape),
+                                     self.inflation_radius_cells, self.inflation_cost)
         if grid.shape != self._shape:
             self._tiers = {}
             for name in ('free', 'operable'):

@@ -219,3 +219,24 @@ def test_commitment_keeps_the_followed_path_unless_the_fresh_one_is_clearly_bett
     assert choose_path(other_goal, last, grid, commitment=commit)[1] is False
     grid[13:16, 9:12] = 1.0
     assert choose_path(mirrored, last, grid, commitment=commit)[1] is False
+
+
+def test_inflation_prices_the_cells_around_an_inoperable_object_without_blocking_them():
+    from paip_planner.grid_geometry import inflate_inoperable
+    from paip_planner.planning_core import GridPlanner
+    grid = np.zeros((30, 30))
+    grid[10:20, 10:20] = 1.0
+    grid[5, 5] = 0.3
+    out = inflate_inoperable(grid, 3.0, 0.9)
+    assert np.all(out[15, 20:23] == 0.9) and out[15, 23] == 0.0     # 3 cells out
+    assert out[22, 22] == 0.0                     # the disk, not the square: sqrt(18) > 3
+    assert out[5, 5] == 0.3 and np.all(out[10:20, 10:20] == 1.0)
+    assert np.all(grid[10:20, 20:23] == 0.0)      # the input is not changed
+    # a goal beside the object stays reachable; a path past it keeps its distance if it can
+    planner = GridPlanner(seed=0, inflation_radius_cells=3.0)
+    planner.set_map(grid)
+    beside = planner.plan(np.array([15.5, 2.5]), np.array([15.5, 21.5]), 0.2)
+    assert beside.success
+    past = planner.plan(np.array([2.5, 15.5]), np.array([27.5, 15.5]), 0.2)
+    assert past.success and past.tier == 'free'
+    assert np.all(planner.cost[past.path.astype(int)[:, 1], past.path.astype(int)[:, 0]] < 0.9)
