@@ -21,11 +21,12 @@ from rclpy.task import Future
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec
 from paip_planner import grid_geometry as gg
-from paip_planner.motion_intent import (MODE_NAMES, PERCEPTION, UNREACHABLE, Intent,
+from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHABLE, Intent,
                                         MotionIntention)
 from paip_planner.planner_node_base import (EE_HEIGHT, REACH, THROTTLE_S, WORKSPACE,
                                             PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path
+from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
 
 PARAMS = (
@@ -52,6 +53,15 @@ PARAMS = (
               'around the planned point), m; 0: off.', min=0.0, max=0.2),
     ParamSpec('inflation_cost', 0.9, 'Cost of inflated cells (below 1: still traversable).',
               min=0.0, max=0.999),
+    ParamSpec('progress_movement_m', 0.02,
+              'Heading for the task target, the arm must move this far within '
+              'progress_time_allowance_s, m.', min=0.001, max=1.0),
+    ParamSpec('progress_time_allowance_s', 8.0,
+              'Sim seconds without progress after which the path just ahead is marked no-go '
+              '(0: never).', min=0.0, max=1e6),
+    ParamSpec('nogo_ahead_m', 0.03, 'How far ahead of the held arm the no-go mark is laid, m.',
+              min=0.0, max=0.5),
+    ParamSpec('nogo_radius_m', 0.02, 'Radius of a no-go mark, m.', min=0.001, max=0.5),
     ParamSpec('switch_improvement', 0.1,
               'A fresh plan replaces the rest of the one being followed only when its cost J is '
               'lower by this fraction (0: always take the fresh plan).', min=0.0, max=1.0),
@@ -84,8 +94,12 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
                                          self.p.perception_timeout_s,
                                          self.p.unreachable_confirm_s)
+        self.progress = ProgressChecker(self.p.progress_movement_m,
+                                        self.p.progress_time_allowance_s)
+        self.nogo = NoGoMarks(self.p.nogo_radius_m / self.frame.resolution_m)
+        self._nogo_task: np.ndarray | None = None
         self.grid: np.ndarray | None = None
-        self.planned_version = -1                  # grid_version the planner has (worker)
+        self.planned_version = (-1, -1)            # (grid_version, no-go version) planned on
         self.last_path: np.ndarray | None = None   # cell coordinates
         self.reach: dict | None = None             # the active Reach goal, judged by the worker
         self._start(self.p.replan_rate_hz, 'planner')
@@ -141,9 +155,13 @@ class InteractivePlannerNode(PlannerNodeBase):
             grid, grid_version, grid_stamp = self.grid, self.grid_version, self.grid_stamp
             ee, task, objects = self.ee_xy, self.task_target, self.objects
         if woke and grid is not None and ee is not None and task is not None:
-            if grid_version != self.planned_version:
-                self.planner.set_map(grid)
-                self.planned_version = grid_version
+            if self._nogo_task is None or not np.array_equal(self._nogo_task, task):
+                self._nogo_task = task.copy()   # marks belong to one task target
+                self.nogo.clear()
+                self.progress.reset()
+            if (grid_version, self.nogo.version) != self.planned_version:
+                self.planner.set_map(self.nogo.apply(grid))
+                self.planned_version = (grid_version, self.nogo.version)
             self._replan(ee, task, objects, grid_stamp)
         self._update_reach()
 
@@ -169,6 +187,7 @@ class InteractivePlannerNode(PlannerNodeBase):
                 # the end effector is outside the map (arriving at the cabinet) or in a cell
                 # marked inoperable (it is in contact there): first move to the planned start
                 result.path = np.vstack([ee_cells, result.path])
+        self._check_progress(intent, ee, now_s)
         self.replans += 1
         path, reused = choose_path(result, self.last_path, self.planner.cost,
                                    allow_reuse=intent.mode != UNREACHABLE,
@@ -185,6 +204,23 @@ class InteractivePlannerNode(PlannerNodeBase):
         with self.lock:
             self.last_intent = intent
         self._publish(path, result, reused, intent, task, grid_stamp, time.perf_counter() - t0)
+
+    def _check_progress(self, intent: Intent, ee: np.ndarray, now_s: float) -> None:
+        """Mark the path ahead no-go when the arm has been held on it (progress.py)."""
+        if intent.mode != MOTION or self.p.progress_time_allowance_s <= 0.0:
+            self.progress.reset()   # perceiving is pressing on purpose
+            return
+        if self.progress.check(ee, now_s) or self.last_path is None or len(self.last_path) < 2:
+            return
+        ee_cells = self.frame.to_cells(ee)
+        mark = point_ahead(self.last_path, ee_cells,
+                           self.p.nogo_ahead_m / self.frame.resolution_m)
+        self.nogo.add(mark)
+        self.last_path = None
+        xy = self.frame.to_world(mark[None, :])[0]
+        self.get_logger().warn(
+            f'no progress for {self.p.progress_time_allowance_s:.0f} s: the path ahead at '
+            f'({xy[0]:.3f}, {xy[1]:.3f}) is marked no-go ({len(self.nogo.centres)} marks)')
 
     def _plan_approach(self, start: np.ndarray, goal: np.ndarray):
         """A plan to the reachable cell nearest an unreachable goal (its failure otherwise)."""

@@ -1,0 +1,87 @@
+"""Progress checking and no-go marks: what to do when the arm stops moving along a clear path.
+
+The planner plans the end effector as a point; the arm around it can still be held (the wrist
+wedged between two inoperable objects, the forearm on a box jammed against a wall) while the
+point path stays clear, and then the loop presses on for the rest of the episode (the Fig. 8
+cabinet: 100 s at 10 N in the gap between the water bottle and the jammed plastic bottle).
+Nav2's answer is a progress checker (SimpleProgressChecker: move required_movement_radius
+within movement_time_allowance) whose failure triggers a recovery; here the recovery is
+planning-level: the stretch of the path just ahead of the arm, where it is held, is marked
+no-go (cost 1 in the planner's copy of the map), so the planner looks for another way, and the
+unreachable verdict follows when there is none. Marks belong to one task target.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class ProgressChecker:
+    """Fails when the arm has not moved required_movement_m within time_allowance_s."""
+
+    required_movement_m: float = 0.02
+    time_allowance_s: float = 8.0
+    _anchor: np.ndarray | None = None
+    _since_s: float = 0.0
+
+    def reset(self) -> None:
+        """Start over (a new target or a new mode)."""
+        self._anchor = None
+
+    def check(self, xy: np.ndarray, now_s: float) -> bool:
+        """True while progressing; False once stuck (and the clock restarts from here)."""
+        if self._anchor is None or np.linalg.norm(xy - self._anchor) >= self.required_movement_m:
+            self._anchor, self._since_s = np.asarray(xy, dtype=float).copy(), now_s
+            return True
+        if now_s - self._since_s < self.time_allowance_s:
+            return True
+        self._anchor, self._since_s = np.asarray(xy, dtype=float).copy(), now_s
+        return False
+
+
+def point_ahead(path: np.ndarray, start: np.ndarray, distance: float) -> np.ndarray:
+    """The point ``distance`` along the polyline from start's projection onto it."""
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    lengths = np.linalg.norm(ab, axis=1)
+    t = np.clip(np.sum((start - a) * ab, axis=1) / np.maximum(lengths ** 2, 1e-18), 0.0, 1.0)
+    k = int(np.argmin(np.linalg.norm(start - (a + t[:, None] * ab), axis=1)))
+    left = distance + t[k] * lengths[k]
+    for i in range(k, len(ab)):
+        if left <= lengths[i]:
+            return a[i] + ab[i] * (left / max(lengths[i], 1e-18))
+        left -= lengths[i]
+    return path[-1].copy()
+
+
+@dataclass
+class NoGoMarks:
+    """Discs (cell coordinates) the planner must not cross, laid where the arm got held."""
+
+    radius_cells: float
+    centres: list = field(default_factory=list)
+    version: int = 0
+
+    def add(self, centre_cells: np.ndarray) -> None:
+        """Mark one more disc."""
+        self.centres.append(np.asarray(centre_cells, dtype=float).copy())
+        self.version += 1
+
+    def clear(self) -> None:
+        """Forget every mark (a new task target)."""
+        if self.centres:
+            self.centres = []
+            self.version += 1
+
+    def apply(self, cost: np.ndarray) -> np.ndarray:
+        """The cost grid with every marked disc set to 1 (a copy when there are marks)."""
+        if not self.centres:
+            return cost
+        h, w = cost.shape
+        cols, rows = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+        out = cost.copy()
+        for c in self.centres:
+            out[(cols - c[0]) ** 2 + (rows - c[1]) ** 2 <= self.radius_cells ** 2] = 1.0
+        return out

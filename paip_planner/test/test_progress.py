@@ -1,0 +1,43 @@
+"""Progress checking and no-go marks (paip_planner.progress)."""
+import numpy as np
+from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
+from paip_planner.planning_core import GridPlanner
+
+
+def test_progress_fails_only_after_the_allowance_without_movement():
+    checker = ProgressChecker(required_movement_m=0.02, time_allowance_s=8.0)
+    here = np.array([0.5, 0.3])
+    assert checker.check(here, 0.0)
+    assert checker.check(here + [0.01, 0.0], 7.9)       # 1 cm in 7.9 s: still within
+    assert not checker.check(here + [0.01, 0.0], 8.1)   # held: fails once...
+    assert checker.check(here + [0.01, 0.0], 9.0)       # ...and the clock restarts there
+    assert checker.check(here + [0.04, 0.0], 16.5)      # moved 3 cm: progressing
+    assert checker.check(here + [0.04, 0.0], 24.0)
+    checker.reset()
+    assert checker.check(here, 100.0)
+
+
+def test_point_ahead_walks_along_the_path_from_the_projection():
+    path = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
+    np.testing.assert_allclose(point_ahead(path, np.array([4.0, 1.0]), 3.0), [7.0, 0.0])
+    np.testing.assert_allclose(point_ahead(path, np.array([9.0, 0.0]), 3.0), [10.0, 2.0])
+    np.testing.assert_allclose(point_ahead(path, np.array([9.0, 0.0]), 50.0), [10.0, 10.0])
+
+
+def test_a_no_go_mark_makes_the_planner_go_another_way():
+    grid = np.zeros((30, 30))
+    grid[0:12, 14:16] = 1.0
+    grid[18:30, 14:16] = 1.0          # a wall with one way through: a gap at rows 12 to 17...
+    marks = NoGoMarks(radius_cells=4.0)
+    planner = GridPlanner(seed=0)
+    planner.set_map(marks.apply(grid))
+    start, goal = np.array([5.5, 15.0]), np.array([25.5, 15.0])
+    assert planner.plan(start, goal, 0.2).success
+    marks.add(np.array([15.0, 15.0]))  # ...held in the gap: marked no-go
+    assert marks.version == 1 and np.all(grid[13:17, 15] == 0.0)   # the input is not changed
+    planner.set_map(marks.apply(grid))
+    result = planner.plan(start, goal, 0.2)
+    assert not result.success and 'not connected' in result.reason
+    marks.clear()
+    planner.set_map(marks.apply(grid))
+    assert planner.plan(start, goal, 0.2).success and marks.version == 2
