@@ -18,6 +18,7 @@
     perception_timeout_s: 15.0    # sim s one object may be perceived; then its estimate is used
     inflation_radius_m: 0.03      # cells this close to an inoperable cell cost at least...
     inflation_cost: 0.9           # ...this (the wrist around the planned point); 0 m: off
+    side_wall_band_m: 0.08        # cells this close to the side walls cost at least inflation_cost
     progress_movement_m: 0.02     # heading for the target, the arm must move this far...
     progress_time_allowance_s: 8.0  # ...within this many sim s, or the path ahead is marked no-go
     nogo_ahead_m: 0.03            # the no-go mark lies this far ahead of the held arm

@@ -160,3 +160,22 @@ def inflate_inoperable(cost: np.ndarray, radius_cells: float, inflated_cost: flo
     grow = near & ~inoperable
     out[grow] = np.maximum(out[grow], inflated_cost)
     return out
+
+
+def price_side_walls(cost: np.ndarray, band_cells: float, band_cost: float) -> np.ndarray:
+    """``cost`` with the side-wall columns raised to ``band_cost`` (a copy when there is a band).
+
+    The columns within band_cells of the left and right map borders cost at least band_cost.
+    Why: with the end effector near a side wall the elbow (lbr_iiwa_link_3 / link_4, 0.5 m up
+    and without skin) swings out to the wall: 188 N on the right wall with the end effector
+    going round the Fig. 8 cabinet, 189 N on the left one in E3 (damage limit 80 N). The
+    generator keeps targets 9 cm off the side walls for the same reason; the band keeps paths
+    off them where the cabinet leaves room, without forbidding them (below 1).
+    """
+    band = int(np.ceil(band_cells))
+    if band <= 0:
+        return cost
+    out = cost.copy()
+    for cols in (slice(0, band), slice(cost.shape[1] - band, None)):
+        out[:, cols] = np.maximum(out[:, cols], band_cost)
+    return out

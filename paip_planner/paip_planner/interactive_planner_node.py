@@ -53,6 +53,9 @@ PARAMS = (
               'around the planned point), m; 0: off.', min=0.0, max=0.2),
     ParamSpec('inflation_cost', 0.9, 'Cost of inflated cells (below 1: still traversable).',
               min=0.0, max=0.999),
+    ParamSpec('side_wall_band_m', 0.08,
+              'Cells this close to the left or right map border cost at least inflation_cost '
+              '(the elbow swings into the side walls), m; 0: off.', min=0.0, max=0.5),
     ParamSpec('progress_movement_m', 0.02,
               'Heading for the task target, the arm must move this far within '
               'progress_time_allowance_s, m.', min=0.001, max=1.0),
@@ -88,7 +91,9 @@ class InteractivePlannerNode(PlannerNodeBase):
                                    seed=self.p.seed,
                                    inflation_radius_cells=(self.p.inflation_radius_m
                                                            / self.frame.resolution_m),
-                                   inflation_cost=self.p.inflation_cost)
+                                   inflation_cost=self.p.inflation_cost,
+                                   side_wall_band_cells=(self.p.side_wall_band_m
+                                                         / self.frame.resolution_m))
         self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
