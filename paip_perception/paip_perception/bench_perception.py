@@ -53,8 +53,9 @@ class PushPlan:
 
 def make_object(rng: np.random.Generator, index: int, plan: PushPlan, fixed_probability: float):
     """One seeded object on the push line: a box or a cylinder, theta from the bridge's law."""
-    from paip_sim_bridge.scenario import THETA_MAX, ObjectSpec, draw_theta
-    theta, mass = draw_theta(rng)
+    from paip_sim_bridge.scenario import (ESTIMATOR_THETA_RANGE, INOPERABLE_PROBABILITY,
+                                          THETA_MAX, ObjectSpec, draw_theta)
+    theta, mass = draw_theta(rng, INOPERABLE_PROBABILITY, ESTIMATOR_THETA_RANGE)
     fixed = bool(rng.random() < fixed_probability)
     if fixed:
         theta = list(THETA_MAX)

@@ -55,6 +55,9 @@ INOPERABLE_PROBABILITY = 0.3
 # this arm moves them, so perception rightly called them inoperable and E3 (all movable, as in
 # the paper) lost half its episodes to "unreachable" targets inside them.
 OPERABLE_THETA_RANGE = ((10.0, 80.0), (5.0, 60.0), (0.5, 5.0))
+# The estimator's benchmark range: operable objects across most of theta_max (its pushes may
+# reach 60 N; it measures perception, not what the loop's 10 N arm can move).
+ESTIMATOR_THETA_RANGE = ((10.0, 350.0), (5.0, 300.0), (1.0, 15.0))
 TARGET_IN_OBJECT_PROBABILITY = 0.5
 SCHEMA_VERSION = 1
 MAX_FRICTION_COEFFICIENT = 8.0
@@ -310,11 +313,12 @@ def _r(value: float) -> float:
 
 
 def draw_theta(rng: np.random.Generator,
-               inoperable_probability: float = INOPERABLE_PROBABILITY
-               ) -> tuple[list[float], float]:
+               inoperable_probability: float = INOPERABLE_PROBABILITY,
+               operable_range: tuple = OPERABLE_THETA_RANGE) -> tuple[list[float], float]:
     """Theta and mass of a movable object: operable, or inoperable in one component.
 
-    Operable: each component uniform in OPERABLE_THETA_RANGE (what the arm can push). With
+    Operable: each component uniform in ``operable_range`` (default OPERABLE_THETA_RANGE, what
+    the arm can push; the perception benchmark asks for the estimator's whole range). With
     ``inoperable_probability``, one component (chosen uniformly) is drawn in [1.05, 2] x
     theta_max instead: a movable object the arm must not push (a spring too stiff, a damper
     too strong, friction too high). Mass ~ U(0.3, 2.0) kg, raised to at least c dt / 0.5 so
@@ -322,7 +326,7 @@ def draw_theta(rng: np.random.Generator,
     friction coefficient mu = f / (m g) stays below mu_max (Bullet clamps combined friction
     at 10).
     """
-    theta = [rng.uniform(lo, hi) for lo, hi in OPERABLE_THETA_RANGE]
+    theta = [rng.uniform(lo, hi) for lo, hi in operable_range]
     # every draw is made whatever the probability, so that the layout of a seed (positions,
     # shapes, targets) does not depend on inoperable_probability: only theta does
     inoperable = rng.random() < inoperable_probability
