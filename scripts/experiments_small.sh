@@ -4,7 +4,7 @@
 set -uo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh > /dev/null
-source env.sh
+set +u; source env.sh; set -u  # colcon's setup scripts read unset variables
 mkdir -p out
 start=$(date +%s)
 paip experiment e5 --seed 0 --episodes 1 --workers 1 --out out/e5
