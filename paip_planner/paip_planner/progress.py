@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from paip_planner.planning_core import path_remainder
+
 
 @dataclass
 class ProgressChecker:
@@ -43,17 +45,13 @@ class ProgressChecker:
 
 def point_ahead(path: np.ndarray, start: np.ndarray, distance: float) -> np.ndarray:
     """The point ``distance`` along the polyline from start's projection onto it."""
-    a, b = path[:-1], path[1:]
-    ab = b - a
-    lengths = np.linalg.norm(ab, axis=1)
-    t = np.clip(np.sum((start - a) * ab, axis=1) / np.maximum(lengths ** 2, 1e-18), 0.0, 1.0)
-    k = int(np.argmin(np.linalg.norm(start - (a + t[:, None] * ab), axis=1)))
-    left = distance + t[k] * lengths[k]
-    for i in range(k, len(ab)):
-        if left <= lengths[i]:
-            return a[i] + ab[i] * (left / max(lengths[i], 1e-18))
-        left -= lengths[i]
-    return path[-1].copy()
+    rest, _ = path_remainder(path, start)
+    lengths = np.linalg.norm(np.diff(rest, axis=0), axis=1)
+    for a, b, length in zip(rest[:-1], rest[1:], lengths):
+        if distance <= length:
+            return a + (b - a) * (distance / max(length, 1e-18))
+        distance -= length
+    return rest[-1].copy()
 
 
 @dataclass
