@@ -289,7 +289,9 @@ class MemoryPool:
         """
         groups: dict[int, list[ContactReading]] = {}
         for contact in frame.contacts:
-            if contact.point[2] < -0.01:
+            # the shelf below, and the cabinet walls (the elbow's skin touches them), are
+            # structure: not objects to create or push
+            if contact.point[2] < -0.01 or not self.object_points(contact.point[None, :2])[0]:
                 continue
             obj = self._object_for_contact(contact.point[:2], frame.stamp_s)
             groups.setdefault(obj.id, []).append(contact)

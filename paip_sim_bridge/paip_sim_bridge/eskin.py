@@ -1,6 +1,7 @@
 """The e-skin: skin units on the distal links, each with proximity rays and a contact sensor.
 
-Layout: rings of units around the last three links (``lbr_iiwa_link_5..7``). Each unit sits on
+Layout: rings of units around the last three links (``lbr_iiwa_link_5..7``), plus contact-only
+rings (no rays) on the elbow links (``lbr_iiwa_link_3..4``). Each unit sits on
 the link surface (found once by casting inward rays at the link in the zero configuration) and
 looks outward along its surface normal. Proximity rays fan out from the unit within its angular
 sector and are turned horizontal (into the shelf plane, where the objects are). The rays are cast
@@ -21,6 +22,12 @@ import pybullet as pb
 
 # (link index, link-frame z of the ring in m, units around the ring)
 DEFAULT_RINGS = ((6, 0.0, 8), (6, 0.03, 8), (5, 0.0, 8), (4, 0.12, 8))
+# Contact-only rings on the elbow (lbr_iiwa_link_3 and link_4): no proximity rays (they sit
+# 0.4 to 0.6 m up, above every object, and would only see the walls), but their contacts are
+# reported, so the controller's supervisor backs off when the elbow meets a side wall: without
+# them it pressed on unseen to 92-245 N (the damage limit is 80 N) in every catastrophe of the
+# E3 / E4 / E5 runs of 2026-12-13.
+CONTACT_ONLY_RINGS = ((2, 0.0, 4), (3, 0.0, 4))
 SURFACE_OFFSET_M = 0.002
 
 
@@ -59,18 +66,20 @@ def link_frames(client: int, body: int, links: list[int]) -> dict[int, tuple]:
 
 
 def build_layout(client: int, body: int, link_names: list[str], ray_count: int,
-                 rings: tuple = DEFAULT_RINGS) -> SkinLayout:
+                 rings: tuple = DEFAULT_RINGS,
+                 contact_rings: tuple = CONTACT_ONLY_RINGS) -> SkinLayout:
     """Find each unit's surface point by casting at the link in the zero configuration.
 
-    The arm's joints are put at zero for the casts and restored afterwards.
+    The arm's joints are put at zero for the casts and restored afterwards. The units of
+    ``contact_rings`` come after those of ``rings`` and get no rays.
     """
     joints = list(range(pb.getNumJoints(body, physicsClientId=client)))
     saved = [s[0] for s in pb.getJointStates(body, joints, physicsClientId=client)]
     for j in joints:
         pb.resetJointState(body, j, 0.0, physicsClientId=client)
     links, points, normals, sectors = [], [], [], []
-    frames = link_frames(client, body, sorted({r[0] for r in rings}))
-    for link, z, count in rings:
+    frames = link_frames(client, body, sorted({r[0] for r in rings + contact_rings}))
+    for link, z, count in rings + contact_rings:
         rot, origin = frames[link]
         for k in range(count):
             angle = 2.0 * math.pi * k / count
@@ -90,11 +99,11 @@ def build_layout(client: int, body: int, link_names: list[str], ray_count: int,
             normals.append(normal)
     for j, value in zip(joints, saved):
         pb.resetJointState(body, j, value, physicsClientId=client)
-    unit_count = len(links)
-    ray_units = np.repeat(np.arange(unit_count), ray_count // unit_count)
-    ray_units = np.sort(np.concatenate([ray_units, np.arange(ray_count % unit_count)]))
+    ray_unit_count = sum(count for _, _, count in rings)
+    ray_units = np.repeat(np.arange(ray_unit_count), ray_count // ray_unit_count)
+    ray_units = np.sort(np.concatenate([ray_units, np.arange(ray_count % ray_unit_count)]))
     azimuths = np.zeros(ray_count)
-    for u in range(unit_count):
+    for u in range(ray_unit_count):
         idx = np.flatnonzero(ray_units == u)
         n = len(idx)
         if n:

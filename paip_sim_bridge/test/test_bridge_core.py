@@ -165,7 +165,7 @@ def test_contact_forces_when_driven_into_an_object(make_bridge):
     bridge = make_bridge(one_object(FRONT, theta=(300.0, 50.0, 15.0), mass=2.0))
     drive(bridge, [0.575, 0.20, 0.10], 1.5)
     reading = bridge.tactile()
-    assert reading.unit_count == 32 and reading.unit_ids.size > 0
+    assert reading.unit_count == 40 and reading.unit_ids.size > 0   # 32 + 8 on the elbow
     strongest = int(np.argmax(reading.forces_n))
     assert reading.forces_n[strongest] > 2.0
     assert reading.normals[strongest, 1] < -0.7  # from the object (at +y) into the skin
@@ -273,3 +273,20 @@ def test_home_keepout_covers_the_arm_at_home():
         assert touched > 100
     finally:
         pb.disconnect(client)
+
+
+def test_the_elbow_skin_feels_a_side_wall(make_bridge):
+    # The posture of a catastrophic E3 episode (end effector near x = 0.43 m, mid-depth): the
+    # elbow housing (lbr_iiwa_link_3) reaches the left wall. Its contact-only units report it.
+    bridge = make_bridge(one_object((0.70, 0.50)))
+    bridge.arm.reset([2.0, 1.65, 0.03, -1.66, 0.28, -0.18, 0.12])   # 1 cm into the wall
+    q, _ = bridge.arm.joint_state()
+    for _ in range(3):
+        bridge.set_command(bridge.arm.hold_torques(q))
+        bridge.step()
+    reading = bridge.tactile()
+    elbow = [i for i, name in enumerate(reading.link_names)
+             if name in ('lbr_iiwa_link_3', 'lbr_iiwa_link_4')]
+    assert elbow, reading.link_names
+    assert np.max(reading.forces_n[elbow]) > 0.0
+    assert np.all(reading.points[elbow, 0] < 0.31)   # at the left wall (x = 0.30)

@@ -159,7 +159,7 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
         # the wrist also touches the box's top edge: judge the normal in the shelf plane
         assert element.in_contact and n[1] / np.linalg.norm(n) < -0.8
         assert element.link_name.startswith('lbr_iiwa_link_')
-        assert pressed.unit_count == 32
+        assert pressed.unit_count == 40   # 32 with rays + 8 contact-only on the elbow
         truth.wait_for(1, timeout=20.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
     finally:
         controller.close()
