@@ -32,27 +32,14 @@ from paip_control.controller import (
     ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
 )
 from paip_control.impedance import ImpedanceGains
-from paip_control.kinematics import ArmModel
+from paip_control.arm_params import ARM_MODEL_PARAMS, arm_model_from_params, vector_param
 from paip_control.safety import ControlState, SafetyConfig, strongest_contact
 
-HOME = [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
 WARN_PERIOD_S = 2.0
 
 PARAMS = [
-    ParamSpec('urdf', 'kuka_iiwa/model.urdf',
-              'Arm URDF, relative to pybullet_data or absolute; must be the bridge\'s.',
-              read_only=True),
-    ParamSpec('robot_base_xyz', [0.575, -0.03, 0.25], 'Base position in world, m (the bridge\'s).',
-              read_only=True),
-    ParamSpec('robot_base_rpy', [0.0, 0.0, 0.0], 'Base roll, pitch, yaw in world, rad.',
-              read_only=True),
-    ParamSpec('ee_link_index', 6, 'PyBullet link index of the control point.', 0, 64,
-              read_only=True),
-    ParamSpec('ee_offset_m', [0.0, 0.0, 0.0],
-              'Control point in the frame of that link, m (0: the link frame origin).',
-              read_only=True),
+    *ARM_MODEL_PARAMS,
     ParamSpec('ee_height_m', 0.10, 'Height of the control point above the shelf, m.', 0.0, 1.0),
-    ParamSpec('home_joint_positions', HOME, 'Null-space posture (the bridge\'s home), rad.'),
     ParamSpec('stiffness_n_m', [300.0, 300.0, 600.0], 'Cartesian stiffness K (x, y, z), N/m.'),
     ParamSpec('damping_ns_m', [40.0, 40.0, 60.0], 'Cartesian damping D (x, y, z), N s/m.'),
     ParamSpec('rot_stiffness_nm_rad', [15.0, 15.0, 3.0],
@@ -119,32 +106,23 @@ PARAMS = [
 ]
 
 
-def _vector(values: list, name: str, length: int) -> np.ndarray:
-    if len(values) != length:
-        raise ParameterError(f"parameter '{name}' refused: {len(values)} values, "
-                             f'expected {length}.')
-    return np.asarray(values, dtype=float)
-
-
 class ImpedanceControllerNode(Node):
     """Subscribes joint states, plan and tactile; publishes torques and diagnostics."""
 
     def __init__(self) -> None:
         super().__init__('impedance_controller')
         self.p = p = declare_parameters(self, PARAMS)
-        self.model = ArmModel(p.urdf, _vector(p.robot_base_xyz, 'robot_base_xyz', 3),
-                              _vector(p.robot_base_rpy, 'robot_base_rpy', 3), p.ee_link_index,
-                              _vector(p.ee_offset_m, 'ee_offset_m', 3))
+        self.model, q_home = arm_model_from_params(p)
         n = self.model.dof
         gains = ImpedanceGains(
-            stiffness_n_m=_vector(p.stiffness_n_m, 'stiffness_n_m', 3),
-            damping_ns_m=_vector(p.damping_ns_m, 'damping_ns_m', 3),
-            rot_stiffness_nm_rad=_vector(p.rot_stiffness_nm_rad, 'rot_stiffness_nm_rad', 3),
-            rot_damping_nms_rad=_vector(p.rot_damping_nms_rad, 'rot_damping_nms_rad', 3),
+            stiffness_n_m=vector_param(p.stiffness_n_m, 'stiffness_n_m', 3),
+            damping_ns_m=vector_param(p.damping_ns_m, 'damping_ns_m', 3),
+            rot_stiffness_nm_rad=vector_param(p.rot_stiffness_nm_rad, 'rot_stiffness_nm_rad', 3),
+            rot_damping_nms_rad=vector_param(p.rot_damping_nms_rad, 'rot_damping_nms_rad', 3),
             nullspace_stiffness_nm_rad=p.nullspace_stiffness_nm_rad,
             nullspace_damping_nms_rad=p.nullspace_damping_nms_rad,
             max_planar_force_n=p.max_planar_force_n, max_vertical_force_n=p.max_vertical_force_n,
-            torque_limits_nm=_vector(p.torque_limits_nm, 'torque_limits_nm', n),
+            torque_limits_nm=vector_param(p.torque_limits_nm, 'torque_limits_nm', n),
             damping_dt_limit=p.damping_dt_limit, dt_s=p.physics_dt_s)
         if np.any(gains.stiffness_n_m[:2] <= 0.0):
             raise ParameterError("parameter 'stiffness_n_m' refused: x and y must be > 0.")
@@ -153,7 +131,7 @@ class ImpedanceControllerNode(Node):
             backoff_fraction=p.backoff_fraction, resume_fraction=p.resume_fraction,
             backoff_speed_m_s=p.backoff_speed_m_s, backoff_distance_m=p.backoff_distance_m)
         config = ControllerConfig(
-            q_home=_vector(p.home_joint_positions, 'home_joint_positions', n),
+            q_home=q_home,
             ee_height_m=p.ee_height_m, speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,

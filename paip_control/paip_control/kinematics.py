@@ -87,6 +87,16 @@ class ArmModel:
         self.effort_limits = np.array([self._joint_info(j)[10] for j in self._joints])
 
     @property
+    def client(self) -> int:
+        """The private PyBullet client (for queries beside the arm, e.g. closest points)."""
+        return self._client
+
+    @property
+    def robot(self) -> int:
+        """The arm's body id in that client."""
+        return self._robot
+
+    @property
     def dof(self) -> int:
         """Number of movable joints."""
         return len(self._joints)

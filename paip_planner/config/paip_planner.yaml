@@ -18,7 +18,6 @@
     perception_timeout_s: 15.0    # sim s one object may be perceived; then its estimate is used
     inflation_radius_m: 0.03      # cells this close to an inoperable cell cost at least...
     inflation_cost: 0.9           # ...this (the wrist around the planned point); 0 m: off
-    side_wall_band_m: 0.08        # cells this close to the side walls cost at least inflation_cost
     progress_movement_m: 0.02     # heading for the target, the arm must move this far...
     progress_time_allowance_s: 8.0  # ...within this many sim s, or the path ahead is marked no-go
     nogo_ahead_m: 0.03            # the no-go mark lies this far ahead of the held arm
@@ -26,3 +25,16 @@
     switch_improvement: 0.1       # a fresh plan replaces the followed one when J is this much lower
     unreachable_confirm_s: 3.0    # sim s a map-based unreachability proof must hold to give up
     seed: 0
+    # the arm's reach layer (every planner): cells where the arm's body at rest would come
+    # closer than arm_clearance_m to the cabinet's walls, back or top are forbidden (cost 1)
+    arm_reach_layer: true
+    arm_clearance_m: 0.01         # m
+    arm_clearance_sample_m: 0.02  # posture solves this far apart, interpolated onto the cells
+    cabinet_height_m: 0.75        # interior height above the shelf, m
+    # the arm model (must be the bridge's and the controller's)
+    urdf: kuka_iiwa/model.urdf
+    robot_base_xyz: [0.575, -0.03, 0.25]
+    robot_base_rpy: [0.0, 0.0, 0.0]
+    ee_link_index: 6
+    ee_offset_m: [0.0, 0.0, 0.0]
+    home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]

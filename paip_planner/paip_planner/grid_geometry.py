@@ -162,20 +162,13 @@ def inflate_inoperable(cost: np.ndarray, radius_cells: float, inflated_cost: flo
     return out
 
 
-def price_side_walls(cost: np.ndarray, band_cells: float, band_cost: float) -> np.ndarray:
-    """``cost`` with the side-wall columns raised to ``band_cost`` (a copy when there is a band).
+def arm_reach_floor(clearance_m: np.ndarray, least_clearance_m: float) -> np.ndarray:
+    """Cost floor from the arm's clearance map: INOPERABLE below the least clearance, else 0.
 
-    The columns within band_cells of the left and right map borders cost at least band_cost.
-    Why: with the end effector near a side wall the elbow (lbr_iiwa_link_3 / link_4, 0.5 m up
-    and without skin) swings out to the wall: 188 N on the right wall with the end effector
-    going round the Fig. 8 cabinet, 189 N on the left one in E3 (damage limit 80 N). The
-    generator keeps targets 9 cm off the side walls for the same reason; the band keeps paths
-    off them where the cabinet leaves room, without forbidding them (below 1).
+    Why: the planner moves the end effector as a point, and near the side walls the elbow
+    (lbr_iiwa_link_3, about 0.5 m up) met them at 90 to 245 N while the point path was clear
+    (paip_control.reachability measures where). An 8 cm priced band along the walls did not
+    stop it: the elbow reaches the left wall with the end effector 10 cm from it. Forbidden
+    cells are walls to every planner; inflation then keeps PaiP's paths off their border.
     """
-    band = int(np.ceil(band_cells))
-    if band <= 0:
-        return cost
-    out = cost.copy()
-    for cols in (slice(0, band), slice(cost.shape[1] - band, None)):
-        out[:, cols] = np.maximum(out[:, cols], band_cost)
-    return out
+    return np.where(clearance_m < least_clearance_m, INOPERABLE, 0.0)

@@ -23,8 +23,8 @@ from paip_bringup.params import ParamSpec
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHABLE, Intent,
                                         MotionIntention)
-from paip_planner.planner_node_base import (EE_HEIGHT, REACH, THROTTLE_S, WORKSPACE,
-                                            PlannerNodeBase)
+from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
+                                            WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
@@ -41,6 +41,7 @@ PARAMS = (
     EE_HEIGHT,
     *WORKSPACE,
     *REACH,
+    *ARM_REACH,
     ParamSpec('t_conf', 0.5, 'Tr(P) at or below which an object counts as modelled.',
               min=0.0, max=1e9),
     ParamSpec('footprint_margin_m', 0.005, 'An object lies on the path within this distance, m.',
@@ -53,9 +54,6 @@ PARAMS = (
               'around the planned point), m; 0: off.', min=0.0, max=0.2),
     ParamSpec('inflation_cost', 0.9, 'Cost of inflated cells (below 1: still traversable).',
               min=0.0, max=0.999),
-    ParamSpec('side_wall_band_m', 0.08,
-              'Cells this close to the left or right map border cost at least inflation_cost '
-              '(the elbow swings into the side walls), m; 0: off.', min=0.0, max=0.5),
     ParamSpec('progress_movement_m', 0.02,
               'Heading for the task target, the arm must move this far within '
               'progress_time_allowance_s, m.', min=0.001, max=1.0),
@@ -91,9 +89,7 @@ class InteractivePlannerNode(PlannerNodeBase):
                                    seed=self.p.seed,
                                    inflation_radius_cells=(self.p.inflation_radius_m
                                                            / self.frame.resolution_m),
-                                   inflation_cost=self.p.inflation_cost,
-                                   side_wall_band_cells=(self.p.side_wall_band_m
-                                                         / self.frame.resolution_m))
+                                   inflation_cost=self.p.inflation_cost)
         self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,

@@ -25,6 +25,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_bringup.ros_messages import path_msg
+from paip_control.arm_params import ARM_MODEL_PARAMS, arm_model_from_params
+from paip_control.impedance import yaw_of_down_rotation
+from paip_control.reachability import ArmClearance, cabinet_boxes, clearance_on_cells
+from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import MOTION, UNREACHABLE, Intent
 from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
 
@@ -40,6 +44,22 @@ WORKSPACE = (
     ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace lower corner in world, m.'),
     ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace upper corner in world, m.'),
     ParamSpec('grid_size', 100, 'Cells per side of the cost map.', min=2, max=1024),
+)
+# What keeps the arm's body off the cabinet (paip_control.reachability): the arm's model, the
+# cabinet's height, and the least clearance of an end-effector cell.
+ARM_REACH = (
+    *ARM_MODEL_PARAMS,
+    ParamSpec('cabinet_height_m', 0.75, 'Interior height of the cabinet above the shelf, m.',
+              min=0.05, max=5.0),
+    ParamSpec('arm_reach_layer', True,
+              'Forbid end-effector cells where the arm at rest comes closer than '
+              'arm_clearance_m to the cabinet\'s walls, back or top.'),
+    ParamSpec('arm_clearance_m', 0.01,
+              'Least clearance of the arm\'s body to the cabinet in an allowed cell, m.',
+              min=-0.1, max=0.2),
+    ParamSpec('arm_clearance_sample_m', 0.02,
+              'Spacing of the posture solves the clearance is interpolated from, m.',
+              min=0.002, max=0.2),
 )
 REACH = (
     ParamSpec('goal_tolerance_m', 0.01, 'Reach success distance when a goal asks for 0, m.',
@@ -74,6 +94,7 @@ class PlannerNodeBase(Node):
             raise ParameterError('workspace_min_xy / workspace_max_xy must be 2 values, min < max')
         self.workspace_lo, self.workspace_hi = lo, hi
         self.frame = GridFrame(tuple(lo), float((hi - lo)[0] / self.p.grid_size))
+        self.arm_floor = self._arm_reach_floor() if self.p.arm_reach_layer else None
         self.lock = threading.Lock()
         self.wake = threading.Event()
         self.stop = threading.Event()
@@ -86,6 +107,30 @@ class PlannerNodeBase(Node):
         self.replans = 0
         self.failures = 0
         self.replan_times: deque[float] = deque()
+
+    def _arm_reach_floor(self) -> np.ndarray:
+        """Cost floor of the arm's reach: 1 where the arm's body would meet the cabinet.
+
+        Computed once at start-up (about a second): the cabinet and the arm do not change.
+        Every planner applies it to each cost map, so PaiP and the baselines are kept off the
+        walls alike, and the map they plan on is the one the arm can use.
+        """
+        model, q_home = arm_model_from_params(self.p)
+        try:
+            arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
+                               cabinet_boxes(self.workspace_lo, self.workspace_hi,
+                                             self.p.cabinet_height_m))
+            n = self.p.grid_size
+            clearance = clearance_on_cells(arm, self.workspace_lo, self.frame.resolution_m,
+                                           (n, n), self.p.ee_height_m,
+                                           self.p.arm_clearance_sample_m)
+        finally:
+            model.close()
+        floor = gg.arm_reach_floor(clearance, self.p.arm_clearance_m)
+        self.get_logger().info(
+            f'arm reach layer: {int(floor.sum())} of {floor.size} cells forbidden (the arm '
+            f'would come closer than {self.p.arm_clearance_m:.3f} m to the cabinet)')
+        return floor
 
     def _start(self, rate_hz: float, worker_name: str, action_group=None) -> None:
         """Create the subscriptions, publishers, Reach server and timer; start the worker."""
@@ -137,6 +182,8 @@ class PlannerNodeBase(Node):
             cost = occupancy_to_cost(msg.data, n, n, self._unknown_cost())
         except ValueError as error:
             return self._warn(f'cost map refused: {error}')
+        if self.arm_floor is not None:
+            cost = np.maximum(cost, self.arm_floor)
         self._store_cost_map(msg, cost)
 
     def _on_odom(self, msg: Odometry) -> None:

@@ -251,11 +251,10 @@ class GridPlanner:
                  cost_aware: bool = True,
                  expected_shape: tuple[int, int] | None = None, seed: int = 0,
                  solver_factory=None, inflation_radius_cells: float = 0.0,
-                 inflation_cost: float = 0.9, side_wall_band_cells: float = 0.0):
+                 inflation_cost: float = 0.9):
         self.range_cells = range_cells
         self.inflation_radius_cells = inflation_radius_cells
         self.inflation_cost = inflation_cost
-        self.side_wall_band_cells = side_wall_band_cells
         self.cost_weight = cost_weight
         self.free_first = free_first
         self.free_fraction = free_fraction
@@ -273,7 +272,6 @@ class GridPlanner:
         """Validate and load a cost grid in [0, 1] (1 inoperable); ValueError on a bad grid."""
         grid = gg.inflate_inoperable(validate_grid(cost, self.expected_shape),
                                      self.inflation_radius_cells, self.inflation_cost)
-        grid = gg.price_side_walls(grid, self.side_wall_band_cells, self.inflation_cost)
         if grid.shape != self._shape:
             self._tiers = {}
             for name in ('free', 'operable'):

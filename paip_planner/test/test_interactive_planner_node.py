@@ -17,6 +17,9 @@ RES = 0.0055
 N = 100
 START_XY = ORIGIN + np.array([10.5, 50.5]) * RES
 GOAL_XY = ORIGIN + np.array([90.5, 50.5]) * RES
+# Tests of the planning logic on synthetic maps use the whole grid: the arm's reach layer (which
+# forbids half of it near the walls) is off there and tested on its own below.
+SYNTHETIC = {'arm_reach_layer': False}
 
 
 def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
@@ -63,7 +66,7 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
     goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
     objects_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
     ros_graph.start_executable('paip_planner', 'interactive_planner',
-                               params={'use_sim_time': True})
+                               params={'use_sim_time': True, **SYNTHETIC})
     for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
         ros_graph.wait_for_subscribers(topic, timeout=20.0)
 
@@ -131,7 +134,7 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
     node = ros_graph.start_executable('paip_planner', 'interactive_planner',
-                                      params={'use_sim_time': False})
+                                      params={'use_sim_time': False, **SYNTHETIC})
     ros_graph.wait_for_subscribers('/paip/cost_map', timeout=20.0)
     ros_graph.wait_for_subscribers('/paip/ee_odom', timeout=20.0)
     grid = np.zeros((N, N), dtype=np.int16)
@@ -215,7 +218,7 @@ def test_end_effector_outside_the_map_is_brought_in(ros_graph):
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
     goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
     ros_graph.start_executable('paip_planner', 'interactive_planner',
-                               params={'use_sim_time': False})
+                               params={'use_sim_time': False, **SYNTHETIC})
     for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal'):
         ros_graph.wait_for_subscribers(topic, timeout=20.0)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
@@ -232,3 +235,50 @@ def test_end_effector_outside_the_map_is_brought_in(ros_graph):
     assert np.allclose(cells[0], [50.5, -20.0], atol=1e-6)
     assert np.allclose(cells[1], [50.5, 0.5], atol=1e-6)    # the nearest map cell
     assert gg.path_is_clear(np.zeros((N, N)), cells[1:])
+
+
+def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
+    """Default parameters: a goal beside the left wall is approached, never entered."""
+    from rclpy.action import ActionClient
+
+    from paip_control.arm_params import HOME
+    from paip_control.impedance import yaw_of_down_rotation
+    from paip_control.kinematics import ArmModel
+    from paip_control.reachability import ArmClearance, cabinet_boxes
+    from paip_msgs.action import Reach
+    plans = ros_graph.subscribe(Path, '/paip/plan')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    node = ros_graph.start_executable('paip_planner', 'interactive_planner',
+                                      params={'use_sim_time': False,
+                                              'unreachable_confirm_s': 1.0})
+    ros_graph.wait_for_subscribers('/paip/cost_map', timeout=20.0)
+    map_pub.publish(cost_map_msg(np.zeros((N, N))))
+    start = np.array([0.575, 0.08])    # the end effector at home
+    odom = Odometry()
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(start[0]), float(start[1])
+    odom_pub.publish(odom)
+    client = ActionClient(ros_graph.node, Reach, '/paip/reach')
+    ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
+    goal = Reach.Goal()
+    goal.target.header.frame_id = 'world'
+    goal.target.point.x, goal.target.point.y = 0.34, 0.33   # the elbow would be in the wall
+    future = client.send_goal_async(goal)
+    ros_graph.wait_until(future.done, 10.0, 'goal acceptance')
+    result = future.result().get_result_async()
+    ros_graph.wait_until(result.done, 30.0, 'the goal beside the wall to end')
+    assert 'unreachable' in result.result().result.reason
+    assert 'arm reach layer' in node.output()
+    seen = [path_cells(m) * RES + ORIGIN for m in plans.messages if len(m.poses) >= 2]
+    assert seen, 'the planner approached the goal'
+    model = ArmModel(base_xyz=(0.575, -0.03, 0.25))
+    try:
+        home = np.asarray(HOME)
+        arm = ArmClearance(model, home, yaw_of_down_rotation(model.pose(home)[1]),
+                           cabinet_boxes((0.30, 0.05), (0.85, 0.60), 0.75))
+        # every vertex after the first (where the arm is): the arm clears the cabinet there
+        # (arm_clearance_m 1 cm, less the interpolation between the 2 cm samples)
+        vertices = {tuple(np.round(v, 4)) for path in seen for v in path[1:]}
+        assert min(arm.posture((x, y, 0.10)).clearance_m for x, y in vertices) > 0.005
+    finally:
+        model.close()

@@ -240,13 +240,3 @@ def test_inflation_prices_the_cells_around_an_inoperable_object_without_blocking
     past = planner.plan(np.array([2.5, 15.5]), np.array([27.5, 15.5]), 0.2)
     assert past.success and past.tier == 'free'
     assert np.all(planner.cost[past.path.astype(int)[:, 1], past.path.astype(int)[:, 0]] < 0.9)
-
-
-def test_side_wall_band_prices_the_border_columns_only():
-    from paip_planner.grid_geometry import price_side_walls
-    grid = np.zeros((10, 20))
-    grid[4, 1] = 1.0
-    out = price_side_walls(grid, 2.5, 0.9)
-    assert np.all(out[:, :3] >= 0.9) and np.all(out[:, -3:] >= 0.9)
-    assert np.all(out[:, 3:-3] == 0.0) and out[4, 1] == 1.0 and grid[0, 0] == 0.0
-    assert price_side_walls(grid, 0.0, 0.9) is grid

@@ -35,11 +35,14 @@ HOME_KEEPOUT = ((0.489, 0.061), (0.495, 0.035), (0.515, 0.009), (0.541, -0.001),
                 (0.67, 0.014), (0.685, 0.04), (0.69, 0.061), (0.69, 0.133), (0.68, 0.179),
                 (0.67, 0.205), (0.659, 0.22), (0.634, 0.246), (0.608, 0.256), (0.551, 0.256),
                 (0.531, 0.241), (0.495, 0.123), (0.489, 0.102))
-# Targets stay where the arm can put its control point without touching the cabinet: its
-# wrist is 0.09 m in radius, and near the front corners its elbow swings into the side walls.
-TARGET_MARGIN_SIDES_M = 0.09
+# Targets stay where the arm can put its control point without its body touching the cabinet.
+# paip_control.reachability measures where that is (the controller's rest posture, 1 cm of
+# clearance, the planners' arm_clearance_m): x from 0.38-0.43 to 0.72-0.74 m and y up to
+# 0.52 m; the elbow, 0.5 m up and 12 cm thick, reaches the side walls with the end effector
+# 10 cm from them. A 9 cm side margin put targets where the planners now refuse to go.
+TARGET_MARGIN_SIDES_M = 0.14
 TARGET_MARGIN_FRONT_M = 0.15
-TARGET_MARGIN_BACK_M = 0.09
+TARGET_MARGIN_BACK_M = 0.10
 WALL_CLEARANCE_M = 0.01
 OBJECT_GAP_M = 0.004
 CIRCLE_SEGMENTS = 16

@@ -36,8 +36,8 @@ from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import Intent
-from paip_planner.planner_node_base import (EE_HEIGHT, REACH, THROTTLE_S, WORKSPACE,
-                                            PlannerNodeBase)
+from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
+                                            WORKSPACE, PlannerNodeBase)
 
 MOTION, UNREACHABLE = MotionIntent.MOTION, MotionIntent.UNREACHABLE
 PARAMS = (
@@ -47,6 +47,7 @@ PARAMS = (
     EE_HEIGHT,
     *WORKSPACE,
     *REACH,
+    *ARM_REACH,
     ParamSpec('give_up_after_s', 20.0, 'Sim seconds of failed replans in a row after which '
               'the goal is declared unreachable (0: never).', min=0.0, max=3600.0),
     ParamSpec('seed', 0, 'Seed of the simulation planner candidates.', min=0, max=2**31 - 1),
