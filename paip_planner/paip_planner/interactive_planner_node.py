@@ -216,6 +216,14 @@ class InteractivePlannerNode(PlannerNodeBase):
         ee_cells = self.frame.to_cells(ee)
         mark = point_ahead(self.last_path, ee_cells,
                            self.p.nogo_ahead_m / self.frame.resolution_m)
+        if self.nogo.covers(mark, self.frame.to_cells(self._nogo_task)):
+            # held right beside the target: a mark there would make the target itself no-go
+            # and end the task (E3 objects_10 seed 0: unreachable, 1.4 cm from the target);
+            # the controller keeps pressing on and the episode budget decides
+            self.get_logger().warn(
+                f'no progress for {self.p.progress_time_allowance_s:.0f} s beside the task '
+                'target: pressing on, no mark', throttle_duration_sec=THROTTLE_S)
+            return
         self.nogo.add(mark)
         self.last_path = None
         xy = self.frame.to_world(mark[None, :])[0]

@@ -67,6 +67,11 @@ class NoGoMarks:
         self.centres.append(np.asarray(centre_cells, dtype=float).copy())
         self.version += 1
 
+    def covers(self, centre_cells: np.ndarray, point_cells: np.ndarray) -> bool:
+        """Whether a mark at centre_cells would reach the cell of point_cells (one cell spare)."""
+        gap = np.asarray(point_cells, dtype=float) - np.asarray(centre_cells, dtype=float)
+        return bool(np.linalg.norm(gap) <= self.radius_cells + 1.0)
+
     def clear(self) -> None:
         """Forget every mark (a new task target)."""
         if self.centres:

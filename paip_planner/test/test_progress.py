@@ -41,3 +41,10 @@ def test_a_no_go_mark_makes_the_planner_go_another_way():
     marks.clear()
     planner.set_map(marks.apply(grid))
     assert planner.plan(start, goal, 0.2).success and marks.version == 2
+
+
+def test_a_mark_that_would_reach_the_target_is_recognised():
+    marks = NoGoMarks(radius_cells=3.6)       # 2 cm at 5.5 mm cells
+    assert marks.covers(np.array([10.0, 10.0]), np.array([12.5, 11.0]))   # 1.4 cm away
+    assert marks.covers(np.array([10.0, 10.0]), np.array([14.5, 10.0]))   # its neighbour cell
+    assert not marks.covers(np.array([10.0, 10.0]), np.array([16.0, 10.0]))

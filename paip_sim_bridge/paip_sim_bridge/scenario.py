@@ -512,7 +512,10 @@ def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
     """
     lo = np.asarray(cfg.workspace_min_xy) + [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_FRONT_M]
     hi = np.asarray(cfg.workspace_max_xy) - [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_BACK_M]
-    movable = [o for o in objects if o.operable()]
+    # only objects standing where targets may lie: a target clipped from an object beyond the
+    # border into it asked for that object to be pushed into the wall (E3 objects_6 seed 2)
+    movable = [o for o in objects if o.operable()
+               and np.all(np.asarray(o.xy) >= lo) and np.all(np.asarray(o.xy) <= hi)]
     fixed = [o.footprint() for o in objects if not o.operable()]
     targets: list[list[float]] = []
     for _ in range(cfg.target_count):
