@@ -37,27 +37,30 @@ interactive_planner:
 # The arm's force capability and perception's stall bound must agree: the stall test (force
 # above k_max dx + c_max dx_dot + stall_force_n for 6 tactile frames proves an object
 # inoperable) must lie below the force the arm actually reaches against an object it cannot
-# move. paip_control's planar clamp is 10 N (back-off at 0.8 x 15 = 12 N), and perception's
-# own 21 N (theta_max f + 1) was never reached: an object the arm cannot move (the water
-# bottle, an object jammed against a fixed one) was never proven inoperable and the planner
-# kept pushing it (Fig. 8 demo: 50 s of sim time stuck at 8-10 N on the plastic bottle jammed
-# against the fixed box). Raising the arm instead (clamp 25 N, limit 30 N) let the stall fire
-# but sent the arm's force through its elbow into the cabinet walls: link 3 / 4 on a side wall
-# at 115-192 N (damage limit 80 N) in 3 of 10 episodes (E3 objects_6 seed 5, E4 objects_3 seed
-# 0 with both baselines), none with 10 N. So the arm keeps its 10 N and the stall bound comes
-# down to 8 N, below the 9-10 N a blocked push reaches: an object that resists more than 8 N
-# at rest is reported inoperable, as it is for this arm (the estimator's docstring allows
-# this). The cost: operable objects with f in (8, 15] N (the generator draws f ~ U(1, 15)) are
-# avoided instead of pushed; theta_max (20 N) still scales every cost.
+# move, and the arm must be able to push what the generator calls operable out of the way.
+# History: with paip_control's 10 N planar clamp (back-off at 0.8 x 15 = 12 N) the stall bound
+# had to come down to 8 N, and a target inside an object was often out of reach: clearing it
+# takes the object's radius plus the wrist's, about 0.1 m, and k dx + c v + f reaches 16 N for
+# the generator's operable range (k <= 80, c <= 60, f <= 5). Raising the arm (clamp 25 N) had
+# sent its force through the elbow into the side walls (115-192 N, damage limit 80 N); the
+# planners' arm reach layer (paip_control.reachability) now keeps the elbow off the walls, so
+# the arm pushes with 20 N (force limit 25 N: slow down from 10 N, back off at 20 N) and the
+# stall bound sits at 16 N, below what a blocked push reaches. Measured on the same E3
+# cabinets (scripts/experiments_small.sh's E3, seeds 0-3, 6/10/15 objects, 2026-12-13):
+# 10 N: 9 of 12 solved; 20 N: 11 of 12; no catastrophic event and at most 14 N on the skin
+# in either.
 # The blocked test catches what the bound cannot: an object that slid and then jammed (against
-# a wall, a fixed object, its neighbours) and that the arm presses at rest. The arm's push is
-# 10 N split over its contacts, and in E3 jammed objects held it at 7 to 10 N for the rest of
-# the episode; an operable object of the generator (f <= 5 N) that is at rest under 6 N for
-# 2 s is not moving for this arm.
+# a wall, a fixed object, its neighbours) and that the arm presses at rest, held at rest under
+# blocked_force_n for 2 s (an operable object of the generator moves under f + c v <= 8 N).
+impedance_controller:
+  ros__parameters:
+    max_planar_force_n: 20.0
+    force_limit_n: 25.0
+
 tactile_estimator:
   ros__parameters:
-    stall_force_n: 8.0
-    blocked_force_n: 6.0
+    stall_force_n: 16.0
+    blocked_force_n: 12.0
     blocked_samples: 240
 
 # The Fig. 7 baselines (paip_bringup.baselines), run instead of interactive_planner by
@@ -100,7 +103,7 @@ baseline_planner:
       probe_radius_m: 0.03
       probe_speed_m_s: 0.05       # as paip_control moves the arm
       probe_max_force_n: 40.0
-      force_limit_n: 15.0         # paip_control's contact force limit
+      force_limit_n: 25.0         # paip_control's contact force limit (impedance_controller)
       inoperable_contact_n: 0.5
       max_tracking_error_m: 0.03
       grace_distance_m: 0.03
