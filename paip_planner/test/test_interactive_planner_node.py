@@ -252,7 +252,8 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
     node = ros_graph.start_executable('paip_planner', 'interactive_planner',
                                       params={'use_sim_time': False,
                                               'unreachable_confirm_s': 1.0})
-    ros_graph.wait_for_subscribers('/paip/cost_map', timeout=20.0)
+    for topic in ('/paip/cost_map', '/paip/ee_odom'):   # odom is volatile: match first
+        ros_graph.wait_for_subscribers(topic, timeout=20.0)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     start = np.array([0.575, 0.08])    # the end effector at home
     odom = Odometry()
