@@ -40,6 +40,7 @@ class ControllerConfig:
     resume_speed_rad_s: float = 0.2
     end_tolerance_m: float = 0.002
     end_press_rate_m_s: float = 0.01
+    end_press_limit_m: float = 0.015
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -150,8 +151,12 @@ class ImpedanceController:
         1.5 cm short for 50 s with 4.5 N (E3 objects_6 seed 1). So while the arm is further
         than end_tolerance_m from the goal, the reference moves past the goal along the
         remaining error at end_press_rate_m_s (scaled by the contact supervisor's speed
-        scale, so a rising force stops it), never beyond the same lead limit; within the
-        tolerance, or for a new goal, it is the goal again.
+        scale, so a rising force stops it), never beyond the same lead limit nor more than
+        end_press_limit_m past the goal; within the tolerance, or for a new goal, it is the
+        goal again. Why the second bound: past the goal is off the plan, where the planner
+        has not checked the arm's reach, and with the 20 N clamp the lead limit is 6.7 cm (the
+        elbow met the left wall at 165 N in E3 objects_12 seed 2 during a perception touch of
+        an object beyond the border of the planners' arm reach layer).
         """
         cfg = self.config
         moved_goal = (self._press_goal is None
@@ -165,7 +170,8 @@ class ImpedanceController:
             return goal
         rate = cfg.end_press_rate_m_s * float(np.clip(speed_scale, 0.0, 1.0))
         grown = self._press_m + rate * dt_s
-        self._press_m = min(grown, max(0.0, self.lead_limit_m - distance))
+        self._press_m = min(grown, cfg.end_press_limit_m,
+                            max(0.0, self.lead_limit_m - distance))
         return goal + error / distance * self._press_m
 
     def _runaway_check(self, qd: np.ndarray) -> str | None:

@@ -75,6 +75,9 @@ PARAMS = [
     ParamSpec('end_press_rate_m_s', 0.01,
               'How fast the reference moves past the goal while the arm is held short of it '
               '(0: never), m/s.', 0.0, 0.5),
+    ParamSpec('end_press_limit_m', 0.015,
+              'The farthest the reference is pressed past the goal, m (off the plan, the '
+              'planner has not checked the arm\'s reach).', 0.0, 0.2),
     ParamSpec('plan_timeout_s', 1.0, 'A plan older than this (sim time) is stale: hold. 0: never.',
               0.0, 3600.0),
     ParamSpec('force_limit_n', 15.0, 'Contact-force limit on the skin, N.', 0.1, 500.0),
@@ -136,7 +139,8 @@ class ImpedanceControllerNode(Node):
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
             resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
-            end_press_rate_m_s=p.end_press_rate_m_s, gains=gains, safety=safety)
+            end_press_rate_m_s=p.end_press_rate_m_s, end_press_limit_m=p.end_press_limit_m,
+            gains=gains, safety=safety)
         self.controller = ImpedanceController(self.model, config)
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None

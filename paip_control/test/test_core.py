@@ -227,6 +227,23 @@ def test_an_arm_held_short_of_the_plan_end_is_pressed_on_up_to_the_lead_limit(mo
     assert 'pressing' not in result.reason
 
 
+def test_the_press_past_the_goal_stops_at_its_own_limit(model):
+    # With a 20 N clamp the lead limit is 5 cm; past the goal (off the plan, where the planner
+    # has not checked the arm's reach) the reference goes no further than end_press_limit_m.
+    gains = ImpedanceGains(max_planar_force_n=20.0)
+    ctl = ImpedanceController(model, ControllerConfig(q_home=HOME, tactile_timeout_s=0.0,
+                                                      plan_timeout_s=0.0, gains=gains,
+                                                      end_press_limit_m=0.015))
+    home_xy = model.pose(HOME)[0][:2]
+    goal = home_xy + np.array([0.0, 0.01])
+    ctl.set_plan(np.array([home_xy, goal]), 0.0)
+    for i in range(int(6.0 / DT)):
+        result = ctl.update(HOME, np.zeros(7), i * DT)
+    assert ctl.lead_limit_m == pytest.approx(0.05)
+    assert result.reference[1] - goal[1] == pytest.approx(0.015, abs=1e-9)
+    assert 'pressing on (15 mm past it)' in result.reason
+
+
 def hold_home(gains, seconds=1.0):
     """Run the law holding home; return the largest joint speed seen."""
     sim = ArmSim()

@@ -28,7 +28,7 @@
     # the arm's reach layer (every planner): cells where the arm's body at rest would come
     # closer than arm_clearance_m to the cabinet's walls, back or top are forbidden (cost 1)
     arm_reach_layer: true
-    arm_clearance_m: 0.01         # m
+    arm_clearance_m: 0.02         # m (covers the 1.7 cm the moving arm lags its rest posture)
     arm_clearance_sample_m: 0.02  # posture solves this far apart, interpolated onto the cells
     cabinet_height_m: 0.75        # interior height above the shelf, m
     # the arm model (must be the bridge's and the controller's)

@@ -54,7 +54,7 @@ ARM_REACH = (
     ParamSpec('arm_reach_layer', True,
               'Forbid end-effector cells where the arm at rest comes closer than '
               'arm_clearance_m to the cabinet\'s walls, back or top.'),
-    ParamSpec('arm_clearance_m', 0.01,
+    ParamSpec('arm_clearance_m', 0.02,
               'Least clearance of the arm\'s body to the cabinet in an allowed cell, m.',
               min=-0.1, max=0.2),
     ParamSpec('arm_clearance_sample_m', 0.02,

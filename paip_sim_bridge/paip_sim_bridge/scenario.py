@@ -36,11 +36,11 @@ HOME_KEEPOUT = ((0.489, 0.061), (0.495, 0.035), (0.515, 0.009), (0.541, -0.001),
                 (0.67, 0.205), (0.659, 0.22), (0.634, 0.246), (0.608, 0.256), (0.551, 0.256),
                 (0.531, 0.241), (0.495, 0.123), (0.489, 0.102))
 # Targets stay where the arm can put its control point without its body touching the cabinet.
-# paip_control.reachability measures where that is (the controller's rest posture, 1 cm of
-# clearance, the planners' arm_clearance_m): x from 0.38-0.43 to 0.72-0.74 m and y up to
-# 0.52 m; the elbow, 0.5 m up and 12 cm thick, reaches the side walls with the end effector
+# paip_control.reachability measures where that is (the controller's rest posture, 2 cm of
+# clearance, the planners' arm_clearance_m): x from 0.40-0.44 to 0.71-0.73 m and y up to
+# 0.51 m; the elbow, 0.5 m up and 12 cm thick, reaches the side walls with the end effector
 # 10 cm from them. A 9 cm side margin put targets where the planners now refuse to go.
-TARGET_MARGIN_SIDES_M = 0.14
+TARGET_MARGIN_SIDES_M = 0.15
 TARGET_MARGIN_FRONT_M = 0.15
 TARGET_MARGIN_BACK_M = 0.10
 WALL_CLEARANCE_M = 0.01
