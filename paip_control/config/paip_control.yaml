@@ -32,7 +32,7 @@
     accel_m_s2: 0.25
     end_tolerance_m: 0.002     # at the plan's end, an arm further than this from the goal...
     end_press_rate_m_s: 0.01   # ...has the reference move past the goal this fast (0: never)
-    end_press_limit_m: 0.015   # ...but never more than this past it, m (off the plan)
+    end_press_limit_m: 0.05    # ...but never more than this past it, m (off the plan)
     plan_timeout_s: 1.0
     # Contact safety (fractions of force_limit_n).
     force_limit_n: 15.0

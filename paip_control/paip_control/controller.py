@@ -40,7 +40,7 @@ class ControllerConfig:
     resume_speed_rad_s: float = 0.2
     end_tolerance_m: float = 0.002
     end_press_rate_m_s: float = 0.01
-    end_press_limit_m: float = 0.015
+    end_press_limit_m: float = 0.05
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 

@@ -75,7 +75,7 @@ PARAMS = [
     ParamSpec('end_press_rate_m_s', 0.01,
               'How fast the reference moves past the goal while the arm is held short of it '
               '(0: never), m/s.', 0.0, 0.5),
-    ParamSpec('end_press_limit_m', 0.015,
+    ParamSpec('end_press_limit_m', 0.05,
               'The farthest the reference is pressed past the goal, m (off the plan, the '
               'planner has not checked the arm\'s reach).', 0.0, 0.2),
     ParamSpec('plan_timeout_s', 1.0, 'A plan older than this (sim time) is stale: hold. 0: never.',
