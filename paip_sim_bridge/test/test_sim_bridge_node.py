@@ -152,14 +152,18 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
     try:
         start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT), mode='lockstep',
                      lockstep_timeout_s=0.5)
-        pressed = tactile.wait_for(1, timeout=60.0, predicate=lambda m: any(
-            e.normal_force_n > 2.0 for e in m.elements))[0]
-        element = max(pressed.elements, key=lambda e: e.normal_force_n)
-        n = np.array([element.normal.x, element.normal.y])
-        # the wrist also touches the box's top edge: judge the normal in the shelf plane
-        assert element.in_contact and n[1] / np.linalg.norm(n) < -0.8
-        assert element.link_name.startswith('lbr_iiwa_link_')
-        assert pressed.unit_count == 40   # 32 with rays + 8 contact-only on the elbow
+        pressed = tactile.wait_for(3, timeout=60.0, predicate=lambda m: any(
+            e.normal_force_n > 2.0 for e in m.elements))[:3]
+        strongest = [max(m.elements, key=lambda e: e.normal_force_n) for m in pressed]
+        assert all(e.in_contact and e.link_name.startswith('lbr_iiwa_link_') for e in strongest)
+        # the wrist also touches the box's top edge, and one frame of a contact starting at an
+        # edge can point anywhere (CI: once 1131 N along (0.51, -0.55, 0.66)): judge the
+        # normal in the shelf plane, over the first three pressed frames (the push's onset;
+        # later the strongest unit may be another link, touching the box from above)
+        planar = np.array([[e.normal.x, e.normal.y] for e in strongest])
+        along_y = planar[:, 1] / np.linalg.norm(planar, axis=1)
+        assert np.median(along_y) < -0.8, along_y
+        assert pressed[0].unit_count == 40   # 32 with rays + 8 contact-only on the elbow
         truth.wait_for(1, timeout=20.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
     finally:
         controller.close()
