@@ -16,7 +16,6 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>paip_bringup</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-scipy</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

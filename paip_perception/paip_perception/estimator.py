@@ -43,22 +43,12 @@ Design choices (why):
   not sound against theta_max like the bound (a spring held in balance at that force looks
   the same), but the conclusion is the same one the bound draws at a lowered stall_force_n:
   this arm cannot move the object any further, so it is inoperable for it. 0 turns it off.
-- Every conclusion (operability, cost, the reported theta) is drawn from the estimate
-  constrained to theta >= 0, not from the free one: a spring, a damper and friction only push
-  back. A push at nearly constant speed makes the damper and friction columns of H almost
-  collinear (c dx_dot ~ c v, f sign(dx_dot) = f), so the free solution can trade a negative c
-  for an f beyond every force measured; clipping c to 0 keeps that f (E3 objects_11 seed 2: a
-  jammed but movable box, 14.5 N the largest force on it, f estimated at the 20 N limit and
-  the box called inoperable). The constrained minimiser of the same quadratic (NNLS on the
-  Cholesky factor of the information matrix, so prior and data keep their weights) moves the
-  weight onto the components that can carry it. The free estimate stays the recursion's state.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import nnls
 
 from paip_perception.operability import THETA_MAX_DEFAULT, operational_cost, reaches_limit
 
@@ -97,7 +87,6 @@ class ThetaEstimator:
         """Forget everything: prior mean 0, prior std prior_std_scale * theta_max."""
         cfg = self.config
         self.theta = np.zeros(3)
-        self._physical: tuple[int, np.ndarray] | None = None   # (samples, theta >= 0)
         floor2 = cfg.force_noise_std_n ** 2
         self._p_unit = np.diag((cfg.prior_std_scale * self.theta_max) ** 2) / floor2
         self._rss = 0.0
@@ -138,24 +127,6 @@ class ThetaEstimator:
         return self.samples >= self.config.min_samples and self.trace <= self.config.trace_conf
 
     @property
-    def physical_theta(self) -> np.ndarray:
-        """The estimate constrained to theta >= 0 (module docstring), cached per sample."""
-        if self._physical is None or self._physical[0] != self.samples:
-            self._physical = (self.samples, self._nonnegative_theta())
-        return self._physical[1].copy()
-
-    def _nonnegative_theta(self) -> np.ndarray:
-        """The theta >= 0 nearest the free one in the fit's metric (R^T R = P~^-1)."""
-        if np.all(self.theta >= 0.0):
-            return self.theta.copy()
-        try:
-            upper = np.linalg.cholesky(np.linalg.inv(self._p_unit)).T
-        except np.linalg.LinAlgError:
-            return np.clip(self.theta, 0.0, None)
-        theta, _ = nnls(upper, upper @ self.theta)
-        return theta
-
-    @property
     def inoperable(self) -> bool:
         """Stalled against the capability bound, or the estimate at its limit.
 
@@ -168,11 +139,10 @@ class ThetaEstimator:
         """
         if self.stalled:
             return True
-        theta = self.physical_theta
-        if not reaches_limit(theta, self.theta_max):
+        if not reaches_limit(self.theta, self.theta_max):
             return False
         std = np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
-        lower = theta - self.config.confidence_z * std
+        lower = self.theta - self.config.confidence_z * std
         return self.samples >= self.config.min_samples or bool(np.any(lower >= self.theta_max))
 
     @property
@@ -181,8 +151,8 @@ class ThetaEstimator:
         return self.converged or self.stalled
 
     def reported_theta(self) -> np.ndarray:
-        """Theta for the pool: the physical estimate; a stall raises f to the force seen."""
-        theta = self.physical_theta
+        """Theta for the pool: non-negative; a stall raises f to at least the force seen."""
+        theta = np.clip(self.theta, 0.0, None)
         if self.stalled:
             theta[2] = max(theta[2], self.stall_force_n, self.theta_max[2])
         return theta

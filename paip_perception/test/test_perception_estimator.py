@@ -6,8 +6,6 @@ c is known to about +-0.8 N s/m, so the cases keep c >= 15 N s/m for a 10 % boun
 """
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from paip_perception.estimator import EstimatorConfig, ThetaEstimator
 from paip_perception.synthetic import PushProfile, fixed_object_push, synthetic_push
@@ -146,44 +144,3 @@ def test_motion_or_a_light_push_is_not_blocked():
     assert not est.stalled
     off = ThetaEstimator(EstimatorConfig(blocked_force_n=8.0, blocked_samples=0))
     assert not any(off.observe_frame(0.03, 0.0, 10.0, moved_m=0.03) for _ in range(500))
-
-
-def test_a_push_that_slows_under_load_is_not_called_inoperable():
-    """Force rising as the contact slows (a jammed cluster creeping on): the free fit puts a
-    negative c against an f beyond every force measured; the physical estimate does not."""
-    rng = np.random.default_rng(11)
-    speed = np.linspace(0.03, 0.01, 200) + rng.normal(0.0, 0.001, 200)   # 120 Hz pairs
-    dx = np.cumsum(speed) / 120.0                                         # 3.3 cm in all
-    force = 21.0 - 500.0 * speed + rng.normal(0.0, 0.2, speed.size)      # 6 to 16 N
-    est = ThetaEstimator()
-    for x, v, f in zip(dx, speed, force):
-        assert est.update(float(x), float(v), float(f)) == 'used'
-    assert est.theta[1] < 0.0 and est.theta[2] >= est.config.theta_max[2]   # the free fit
-    theta = est.physical_theta
-    assert np.all(theta >= 0.0) and theta[2] <= force.max()
-    assert not est.inoperable and est.cost() < 1.0
-    np.testing.assert_array_equal(est.reported_theta(), theta)
-
-
-@settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(st.floats(0.0, 0.1), st.floats(0.005, 0.1), st.floats(0.0, 30.0)),
-                min_size=4, max_size=40))
-def test_the_physical_estimate_is_the_nonnegative_least_squares_solution(pairs):
-    """theta >= 0, equal to the free fit when that is non-negative, and never a worse fit
-    (data plus prior) than clipping the free fit."""
-    est = ThetaEstimator(EstimatorConfig(gate_sigma=1e9))
-    for dx, v, f in pairs:
-        assert est.update(dx, v, f) == 'used'
-    h = np.array([[dx, v, 1.0] for dx, v, _ in pairs])
-    y = np.array([f for *_, f in pairs])
-    prior_information = est.config.force_noise_std_n ** 2 / np.asarray(est.theta_max) ** 2
-
-    def misfit(theta):
-        return float(np.sum((y - h @ theta) ** 2) + np.sum(prior_information * theta ** 2))
-
-    theta = est.physical_theta
-    assert np.all(theta >= 0.0)
-    if np.all(est.theta >= 0.0):
-        np.testing.assert_array_equal(theta, est.theta)
-    clipped = np.clip(est.theta, 0.0, None)
-    assert misfit(theta) <= misfit(clipped) * (1 + 1e-6) + 1e-9
