@@ -45,6 +45,7 @@ RECORDED_TOPICS = (
     ('/paip/cost_map', 'nav_msgs/msg/OccupancyGrid', True),
     ('/paip/observed_grid', 'nav_msgs/msg/OccupancyGrid', True),
     ('/paip/objects', 'paip_msgs/msg/ObjectArray', True),
+    ('/paip/planner/arm_reach', 'nav_msgs/msg/OccupancyGrid', True),
     ('/paip/sim/ground_truth', 'paip_msgs/msg/ObjectArray', True),
     ('/paip/sim/episode', 'paip_msgs/msg/EpisodeStatus', True),
     ('/paip/ee_odom', 'nav_msgs/msg/Odometry', False),

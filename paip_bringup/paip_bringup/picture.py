@@ -1,8 +1,9 @@
 """Pictures of an episode from its rosbag2 bag: the paper's Fig. 6/8 view, and an animation.
 
 The picture shows the operational cost map (free white, operable shaded by cost, inoperable
-black, unknown grey), the memory-pool objects labelled with their inferred cost, the true
-object outlines, the executed end-effector path and the targets. Everything is read back from
+black, unknown grey), the planners' arm reach layer (hatched: where the arm's body would meet
+the cabinet), the memory-pool objects labelled with their inferred cost, the true object
+outlines, the executed end-effector path and the targets. Everything is read back from
 the bag, so a recorded episode can be drawn again later (``paip picture BAG``).
 """
 from __future__ import annotations
@@ -22,7 +23,7 @@ from matplotlib import animation, colors  # noqa: E402
 from paip_bringup.recording import read_bag  # noqa: E402
 
 TOPICS = {'/paip/cost_map', '/paip/objects', '/paip/sim/ground_truth', '/paip/sim/episode',
-          '/paip/ee_odom', '/paip/plan'}
+          '/paip/ee_odom', '/paip/plan', '/paip/planner/arm_reach'}
 
 
 @dataclass
@@ -35,6 +36,7 @@ class EpisodeTrace:
     ground_truth: object = None
     episode: object = None
     plans: list[tuple[float, np.ndarray]] = field(default_factory=list)
+    arm_reach: object = None
 
 
 def load_trace(bag: pathlib.Path) -> EpisodeTrace:
@@ -52,6 +54,8 @@ def load_trace(bag: pathlib.Path) -> EpisodeTrace:
             trace.ground_truth = msg
         elif topic == '/paip/sim/episode':
             trace.episode = msg
+        elif topic == '/paip/planner/arm_reach':
+            trace.arm_reach = msg
         elif topic == '/paip/plan':
             trace.plans.append((t, np.array([[p.pose.position.x, p.pose.position.y]
                                              for p in msg.poses])))
@@ -75,11 +79,26 @@ def cost_colormap() -> colors.Colormap:
     return colors.ListedColormap(table).with_extremes(bad=(0.75, 0.75, 0.75, 1.0))
 
 
+def draw_arm_reach(ax, layer) -> None:
+    """Hatch the cells the planners forbid because the arm's body would meet the cabinet."""
+    image, extent = cost_image(layer)
+    forbidden = np.nan_to_num(image) >= 100
+    if not forbidden.any():
+        return
+    ax.contourf(forbidden.astype(float), levels=[0.5, 1.5], colors='none', hatches=['///'],
+                origin='lower', extent=extent)
+    ax.contour(forbidden.astype(float), levels=[0.5], colors='tab:gray', linewidths=0.8,
+               origin='lower', extent=extent)
+    ax.plot([], [], color='tab:gray', lw=0.8, label='arm reach limit (hatched: out of reach)')
+
+
 def draw(ax, trace: EpisodeTrace, grid, until_s: float | None = None) -> None:
     """One frame: the cost map, objects, path so far and targets."""
     image, extent = cost_image(grid)
     ax.imshow(image, origin='lower', extent=extent, cmap=cost_colormap(), vmin=0, vmax=100,
               interpolation='nearest')
+    if trace.arm_reach is not None:
+        draw_arm_reach(ax, trace.arm_reach)
     if trace.ground_truth is not None:
         for obj in trace.ground_truth.objects:
             xs = [p.x for p in obj.footprint.points]

@@ -10,6 +10,7 @@ from paip_bringup.episode import EpisodeSummary, ObjectReport, TargetSequencer
 from paip_bringup.graph import BASELINE_PLANNER, PAIP_PLANNER, graph_nodes
 from paip_bringup.picture import load_trace, save_animation, save_picture
 from paip_bringup.recording import BagRecorder, read_bag
+from paip_bringup.ros_messages import occupancy_grid_msg
 from paip_bringup.episode_supervisor_node import RECORDED_TOPICS
 from paip_msgs.msg import EpisodeStatus, InteractionObject, ObjectArray
 
@@ -63,6 +64,10 @@ def synthetic_episode_bag(path):
     cells[8:12, 12:15] = 30
     grid.data = cells.ravel().tobytes()
     recorder.write('/paip/cost_map', 0, serialize_message(grid))
+    reach = np.zeros((20, 20), dtype=np.int8)
+    reach[:, :3] = 100                      # the arm cannot reach the left wall's band
+    recorder.write('/paip/planner/arm_reach', 0,
+                   serialize_message(occupancy_grid_msg(reach, (0.30, 0.05), 0.0275)))
     pool = ObjectArray()
     obj = InteractionObject(id=4, operable=False, sample_count=12, operational_cost=1.0)
     obj.centroid = Point(x=0.49, y=0.33)
@@ -87,7 +92,7 @@ def synthetic_episode_bag(path):
 def test_bag_round_trip_keeps_every_message_in_order(tmp_path):
     written = synthetic_episode_bag(tmp_path / 'bag')
     messages = list(read_bag(tmp_path / 'bag'))
-    assert len(messages) == written == 35
+    assert len(messages) == written == 36
     stamps = [stamp for _, stamp, _ in messages]
     assert stamps == sorted(stamps)
     grids = [m for topic, _, m in messages if topic == '/paip/cost_map']
@@ -98,7 +103,14 @@ def test_picture_and_animation_are_drawn_from_the_bag(tmp_path):
     synthetic_episode_bag(tmp_path / 'bag')
     trace = load_trace(tmp_path / 'bag')
     assert len(trace.ee_xy) == 30 and trace.episode.targets[0].x == pytest.approx(0.7)
+    assert np.asarray(trace.arm_reach.data, dtype=np.int8).reshape(20, 20)[5, 1] == 100
     save_picture(trace, tmp_path / 'episode.png')
+    trace_without = load_trace(tmp_path / 'bag')
+    trace_without.arm_reach = None
+    save_picture(trace_without, tmp_path / 'without_reach.png')
+    with Image.open(tmp_path / 'episode.png') as a, \
+            Image.open(tmp_path / 'without_reach.png') as b:
+        assert a.size == b.size and np.any(np.asarray(a) != np.asarray(b)), 'layer not drawn'
     frames = save_animation(trace, tmp_path / 'episode.gif', frame_period_s=0.5)
     assert frames == 7  # every 0.5 s from 0 to 2.5 s, then the final state at 2.9 s
     with Image.open(tmp_path / 'episode.png') as png:

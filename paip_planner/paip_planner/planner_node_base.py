@@ -24,7 +24,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
-from paip_bringup.ros_messages import path_msg
+from paip_bringup.ros_messages import occupancy_grid_msg, path_msg
 from paip_control.arm_params import ARM_MODEL_PARAMS, arm_model_from_params
 from paip_control.impedance import yaw_of_down_rotation
 from paip_control.reachability import ArmClearance, cabinet_boxes, clearance_on_cells
@@ -132,6 +132,18 @@ class PlannerNodeBase(Node):
             f'would come closer than {self.p.arm_clearance_m:.3f} m to the cabinet)')
         return floor
 
+    def _publish_arm_reach(self) -> None:
+        """The arm reach layer, latched: 100 where the arm's body would meet the cabinet.
+
+        Published once (it never changes) so that `paip topic echo`, a bag and the episode
+        picture show where every planner refuses to go, and why.
+        """
+        self.arm_reach_pub = self.create_publisher(OccupancyGrid, '/paip/planner/arm_reach',
+                                                   LATCHED)
+        values = np.where(self.arm_floor >= 1.0, 100, 0).astype(np.int8)
+        self.arm_reach_pub.publish(occupancy_grid_msg(
+            values, self.frame.origin, self.frame.resolution_m, self.get_clock().now().to_msg()))
+
     def _start(self, rate_hz: float, worker_name: str, action_group=None) -> None:
         """Create the subscriptions, publishers, Reach server and timer; start the worker."""
         self.create_subscription(OccupancyGrid, '/paip/cost_map', self._on_cost_map, LATCHED)
@@ -141,6 +153,8 @@ class PlannerNodeBase(Node):
         self.plan_pub = self.create_publisher(Path, '/paip/plan', 10)
         self.stats_pub = self.create_publisher(PlannerStats, '/paip/planner/stats', 10)
         self.intent_pub = self.create_publisher(MotionIntent, '/paip/motion_intent', 10)
+        if self.arm_floor is not None:
+            self._publish_arm_reach()
         self.action = ActionServer(self, Reach, '/paip/reach', self._execute_reach,
                                    goal_callback=self._on_reach_goal,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT,

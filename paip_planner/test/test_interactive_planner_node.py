@@ -247,6 +247,7 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
     from paip_control.reachability import ArmClearance, cabinet_boxes
     from paip_msgs.action import Reach
     plans = ros_graph.subscribe(Path, '/paip/plan')
+    reach_layer = ros_graph.subscribe(OccupancyGrid, '/paip/planner/arm_reach', LATCHED)
     map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
     node = ros_graph.start_executable('paip_planner', 'interactive_planner',
@@ -270,6 +271,15 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
     ros_graph.wait_until(result.done, 30.0, 'the goal beside the wall to end')
     assert 'unreachable' in result.result().result.reason
     assert 'arm reach layer' in node.output()
+    # the layer is published (latched) as the grid the planner uses: the goal's cell forbidden
+    layer = reach_layer.wait_for(1, timeout=10.0)[0]
+    assert (layer.info.width, layer.info.height) == (N, N)
+    assert abs(layer.info.resolution - RES) < 1e-9
+    values = np.asarray(layer.data, dtype=np.int8).reshape(N, N)
+    assert set(np.unique(values)) == {0, 100}
+    col, row = ((np.array([0.34, 0.33]) - ORIGIN) / RES).astype(int)
+    assert values[row, col] == 100
+    assert f'{int(np.sum(values == 100))} of {N * N} cells forbidden' in node.output()
     seen = [path_cells(m) * RES + ORIGIN for m in plans.messages if len(m.poses) >= 2]
     assert seen, 'the planner approached the goal'
     model = ArmModel(base_xyz=(0.575, -0.03, 0.25))
