@@ -10,7 +10,6 @@ restart) with a throttled warning; the last good map stays.
 """
 from __future__ import annotations
 
-import array
 import time
 from pathlib import Path
 
@@ -18,6 +17,7 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import OccupancyGrid
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_bringup.ros_messages import occupancy_grid_msg
 from paip_msgs.msg import ObjectArray
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -228,17 +228,11 @@ class CostMapNode(Node):
 
     def to_msg(self, cost: np.ndarray) -> OccupancyGrid:
         """OccupancyGrid from the int8 cost grid, data copied as one buffer."""
-        msg = OccupancyGrid()
-        msg.header.frame_id = self.frame_id
-        msg.header.stamp = self.stamp
-        g = self.geometry
-        msg.info.map_load_time = self.get_clock().now().to_msg()
-        msg.info.resolution = float(g.resolution)
-        msg.info.width, msg.info.height = g.width, g.height
-        msg.info.origin.position.x, msg.info.origin.position.y = g.origin_x, g.origin_y
-        msg.info.origin.orientation.w = 1.0
         assert cost.dtype == np.int8 and cost.min() >= cv.UNKNOWN and cost.max() <= cv.INOPERABLE
-        msg.data = array.array('b', cost.tobytes())
+        g = self.geometry
+        msg = occupancy_grid_msg(cost.reshape(g.height, g.width), (g.origin_x, g.origin_y),
+                                 g.resolution, self.stamp, self.frame_id)
+        msg.info.map_load_time = self.get_clock().now().to_msg()
         return msg
 
 

@@ -4,13 +4,14 @@ No rclpy: only message classes.
 """
 from __future__ import annotations
 
-import array
 from collections.abc import Sequence
 
 import numpy as np
 from geometry_msgs.msg import Point32
 from nav_msgs.msg import OccupancyGrid
 from paip_msgs.msg import InteractionObject, ObjectArray
+
+from paip_bringup.ros_messages import occupancy_grid_msg
 
 from paip_mapping.cost_model import GridGeometry
 
@@ -19,16 +20,12 @@ DEFAULT_GEOMETRY = GridGeometry(0.30, 0.05, 0.55 / 100, 100, 100)
 
 def grid_msg(grid: np.ndarray, geometry: GridGeometry = DEFAULT_GEOMETRY,
              frame_id: str = 'world') -> OccupancyGrid:
-    """An OccupancyGrid carrying `grid` (int8, row-major) with the given geometry."""
-    msg = OccupancyGrid()
-    msg.header.frame_id = frame_id
-    msg.info.resolution = float(geometry.resolution)
-    msg.info.width, msg.info.height = int(geometry.width), int(geometry.height)
-    msg.info.origin.position.x = float(geometry.origin_x)
-    msg.info.origin.position.y = float(geometry.origin_y)
-    msg.info.origin.orientation.w = 1.0
-    msg.data = array.array('b', np.ascontiguousarray(grid, dtype=np.int8).tobytes())
-    return msg
+    """An OccupancyGrid carrying `grid` (int8, rows along y; flat: the geometry's shape)."""
+    grid = np.asarray(grid, dtype=np.int8)
+    if grid.ndim == 1:
+        grid = grid.reshape(geometry.height, geometry.width)
+    return occupancy_grid_msg(grid, (geometry.origin_x, geometry.origin_y), geometry.resolution,
+                              frame_id=frame_id)
 
 
 def box_object(object_id: int, min_xy: Sequence[float], max_xy: Sequence[float],

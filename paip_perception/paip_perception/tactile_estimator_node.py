@@ -9,7 +9,6 @@ the pool and the grid.
 """
 from __future__ import annotations
 
-import array
 from collections import Counter
 
 import numpy as np
@@ -22,6 +21,7 @@ from std_srvs.srv import Trigger
 
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_bringup.ros_messages import occupancy_grid_msg
 from paip_msgs.msg import InteractionObject, ObjectArray, ProximityArray, TactileArray
 from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
@@ -291,19 +291,10 @@ def to_msg(view: ObjectView) -> InteractionObject:
 
 
 def grid_msg(grid: np.ndarray, workspace: Workspace, stamp, frame_id: str) -> OccupancyGrid:
-    """The int8 grid as OccupancyGrid, data assigned from the numpy buffer (fast path)."""
-    msg = OccupancyGrid()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.info.map_load_time = stamp
-    msg.info.resolution = float(workspace.resolution_m)
-    msg.info.width = int(workspace.width)
-    msg.info.height = int(workspace.height)
-    msg.info.origin.position.x = float(workspace.min_x_m)
-    msg.info.origin.position.y = float(workspace.min_y_m)
-    msg.info.origin.orientation.w = 1.0
-    msg.data = array.array('b', np.ascontiguousarray(grid, dtype=np.int8).tobytes())
-    return msg
+    """The observed grid as OccupancyGrid on the workspace's geometry."""
+    return occupancy_grid_msg(np.asarray(grid, dtype=np.int8),
+                              (workspace.min_x_m, workspace.min_y_m), workspace.resolution_m,
+                              stamp, frame_id)
 
 
 def main(args: list[str] | None = None) -> int:
