@@ -42,6 +42,15 @@
     backoff_speed_m_s: 0.05
     backoff_distance_m: 0.01
     tactile_timeout_s: 0.5
+    # Body guard (paip_control.body_guard): the arm's point nearest the cabinet, closer than
+    # body_guard_distance_m, is pushed away along the normal with stiffness x the intrusion,
+    # at most body_guard_max_force_n. The cabinet is the workspace box (walls, back, top).
+    workspace_min_xy: [0.30, 0.05]
+    workspace_max_xy: [0.85, 0.60]
+    cabinet_height_m: 0.75
+    body_guard_distance_m: 0.03   # m; 0: off
+    body_guard_stiffness_n_m: 600.0
+    body_guard_max_force_n: 15.0
     # Loop.
     trigger: joint_state
     control_rate_hz: 240.0

@@ -10,6 +10,7 @@ import numpy as np
 
 from paip_bringup.params import ParameterError, ParamSpec
 from paip_control.kinematics import ArmModel
+from paip_control.reachability import cabinet_boxes
 
 HOME = [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
 
@@ -28,6 +29,29 @@ ARM_MODEL_PARAMS = (
               read_only=True),
     ParamSpec('home_joint_positions', HOME, 'Null-space posture (the bridge\'s home), rad.'),
 )
+
+
+# The cabinet's frame, which every node that keeps the arm's body off it declares alike: the
+# planners (the arm reach layer) and the controller (the body guard).
+WORKSPACE_MIN = ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace lower corner in world, m.')
+WORKSPACE_MAX = ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace upper corner in world, m.')
+CABINET_HEIGHT = ParamSpec('cabinet_height_m', 0.75,
+                           'Interior height of the cabinet above the shelf, m.',
+                           min=0.05, max=5.0)
+
+
+def workspace_from_params(p) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) workspace corners, or ParameterError when they are not a box."""
+    lo, hi = np.array(p.workspace_min_xy, dtype=float), np.array(p.workspace_max_xy, dtype=float)
+    if lo.shape != (2,) or hi.shape != (2,) or np.any(hi <= lo):
+        raise ParameterError('workspace_min_xy / workspace_max_xy must be 2 values, min < max')
+    return lo, hi
+
+
+def cabinet_boxes_from_params(p) -> list:
+    """The cabinet's walls, back and top (reachability.cabinet_boxes) from the parameters."""
+    lo, hi = workspace_from_params(p)
+    return cabinet_boxes(lo, hi, p.cabinet_height_m)
 
 
 def vector_param(values: list, name: str, length: int) -> np.ndarray:

@@ -11,6 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
+from paip_control.body_guard import BodyGuard
 from paip_control.impedance import (
     Command, ImpedanceGains, Target, compute_torque, yaw_of_down_rotation,
 )
@@ -56,6 +57,8 @@ class CycleResult:
     position: np.ndarray       # (3,) control point, m
     tracking_error_m: float    # |x_d - x| in the shelf plane
     force_n: float
+    body_clearance_m: float = float('inf')   # arm to cabinet, within the guard's reach
+    body_guard_force_n: float = 0.0          # the guard's repulsion this cycle, N
 
 
 def order_joint_state(names: Sequence[str], positions: Sequence[float],
@@ -91,11 +94,16 @@ def order_joint_state(names: Sequence[str], positions: Sequence[float],
 class ImpedanceController:
     """Path following + contact supervision + the impedance law, one call per joint state."""
 
-    def __init__(self, model: ArmModel, config: ControllerConfig) -> None:
+    def __init__(self, model: ArmModel, config: ControllerConfig,
+                 guard: BodyGuard | None = None) -> None:
+        """``guard`` (built on the same model) keeps the arm's body off the cabinet."""
+        if guard is not None and guard.model is not model:
+            raise ValueError('the body guard must measure the controller\'s own arm model')
         if len(config.q_home) != model.dof:
             raise ValueError(f'q_home has {len(config.q_home)} joints; the arm has {model.dof}')
         self.model = model
         self.config = config
+        self.guard = guard
         self.follower = PathFollower(config.speed_m_s, config.accel_m_s2)
         self.supervisor = ContactSupervisor(config.safety)
         # Anti-windup: a reference further ahead than this only stores spring energy that
@@ -262,8 +270,14 @@ class ImpedanceController:
         x_d = np.array([position[0], position[1], self.config.ee_height_m])
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home)
-        command = compute_torque(arm, target, self.config.gains)
+        repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
+        command = compute_torque(arm, target, self.config.gains,
+                                 None if repulsion is None else repulsion.tau)
+        nearest = None if repulsion is None else repulsion.nearest
         return CycleResult(command=command, state=state, reason=reason, reference=x_d,
                            position=arm.x,
                            tracking_error_m=float(np.linalg.norm(x_d[:2] - arm.x[:2])),
-                           force_n=contact.force_n)
+                           force_n=contact.force_n,
+                           body_clearance_m=(float('inf') if nearest is None
+                                             else nearest.distance_m),
+                           body_guard_force_n=0.0 if repulsion is None else repulsion.force_n)

@@ -117,8 +117,12 @@ def damping_guard(state: ArmState, b: np.ndarray, gains: ImpedanceGains) -> floa
     return gains.damping_dt_limit / peak
 
 
-def compute_torque(state: ArmState, target: Target, gains: ImpedanceGains) -> Command:
-    """The impedance torque for one control cycle."""
+def compute_torque(state: ArmState, target: Target, gains: ImpedanceGains,
+                   extra_tau: np.ndarray | None = None) -> Command:
+    """The impedance torque for one control cycle.
+
+    ``extra_tau`` (n,) is added before saturation (the body guard's repulsion).
+    """
     e_x = target.x - state.x
     force_k = gains.stiffness_n_m * e_x
     planar = float(np.linalg.norm(force_k[:2]))
@@ -133,6 +137,8 @@ def compute_torque(state: ArmState, target: Target, gains: ImpedanceGains) -> Co
     scale = damping_guard(state, b, gains)
     posture = gains.nullspace_stiffness_nm_rad * (target.q_home - state.q)
     tau = state.jac.T @ wrench_k + n_t @ posture - scale * (b @ state.qd) + state.bias
+    if extra_tau is not None:
+        tau = tau + extra_tau
     limits = gains.torque_limits_nm
     clipped = np.clip(tau, -limits, limits)
     return Command(tau=clipped, saturated=bool(np.any(clipped != tau)), damping_scale=scale,

@@ -31,8 +31,12 @@ from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_control.controller import (
     ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
 )
-from paip_control.impedance import ImpedanceGains
-from paip_control.arm_params import ARM_MODEL_PARAMS, arm_model_from_params, vector_param
+from paip_control.impedance import ImpedanceGains, yaw_of_down_rotation
+from paip_control.arm_params import (ARM_MODEL_PARAMS, CABINET_HEIGHT, WORKSPACE_MAX,
+                                     WORKSPACE_MIN, arm_model_from_params,
+                                     cabinet_boxes_from_params, vector_param)
+from paip_control.body_guard import BodyGuard, BodyGuardConfig
+from paip_control.reachability import ArmClearance
 from paip_control.safety import ControlState, SafetyConfig, strongest_contact
 
 WARN_PERIOD_S = 2.0
@@ -90,6 +94,16 @@ PARAMS = [
               0.0, 0.5),
     ParamSpec('backoff_distance_m', 0.01, 'Least distance backed off before resuming, m.',
               0.0, 0.5),
+    WORKSPACE_MIN,
+    WORKSPACE_MAX,
+    CABINET_HEIGHT,
+    ParamSpec('body_guard_distance_m', 0.03,
+              'The arm\'s body closer than this to the cabinet is pushed away (0: off), m.',
+              0.0, 0.2),
+    ParamSpec('body_guard_stiffness_n_m', 600.0,
+              'Repulsion per metre inside body_guard_distance_m, N/m.', 0.0, 1e5),
+    ParamSpec('body_guard_max_force_n', 15.0, 'Clamp of the body guard\'s repulsion, N.',
+              0.0, 200.0),
     ParamSpec('tactile_timeout_s', 0.5,
               'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
               0.0, 3600.0),
@@ -141,7 +155,7 @@ class ImpedanceControllerNode(Node):
             resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
             end_press_rate_m_s=p.end_press_rate_m_s, end_press_limit_m=p.end_press_limit_m,
             gains=gains, safety=safety)
-        self.controller = ImpedanceController(self.model, config)
+        self.controller = ImpedanceController(self.model, config, self._body_guard(q_home))
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None
         self._order: list[int] | None = None
@@ -273,6 +287,17 @@ class ImpedanceControllerNode(Node):
                                       throttle_duration_sec=10.0)
             self._publish_diagnostics(None, self._last_stamp_s or 0.0)
 
+    def _body_guard(self, q_home: np.ndarray) -> BodyGuard | None:
+        """The repulsion that keeps the arm's body off the cabinet (paip_control.body_guard)."""
+        p = self.p
+        if p.body_guard_distance_m <= 0.0:
+            return None
+        yaw = yaw_of_down_rotation(self.model.pose(q_home)[1])
+        clearance = ArmClearance(self.model, q_home, yaw, cabinet_boxes_from_params(p))
+        return BodyGuard(clearance, BodyGuardConfig(
+            activation_distance_m=p.body_guard_distance_m,
+            stiffness_n_m=p.body_guard_stiffness_n_m, max_force_n=p.body_guard_max_force_n))
+
     def _publish_diagnostics(self, result: CycleResult | None, stamp: float) -> None:
         status = DiagnosticStatus(name='impedance_controller', hardware_id='paip_arm')
         lat = np.asarray(self._latency_s) * 1e3 if self._latency_s else np.zeros(1)
@@ -286,7 +311,7 @@ class ImpedanceControllerNode(Node):
             values['reason'] = 'no joint states' if result is None else result.reason
         else:
             status.level = (DiagnosticStatus.WARN if result.state == ControlState.BACKOFF
-                            else DiagnosticStatus.OK)
+                            or result.body_guard_force_n > 0.0 else DiagnosticStatus.OK)
             status.message = result.state.value
             values.update({
                 'reason': result.reason,
@@ -299,6 +324,8 @@ class ImpedanceControllerNode(Node):
                 'torque_saturated': str(result.command.saturated),
                 'damping_scale': f'{result.command.damping_scale:.4f}',
                 'peak_force_n': f'{self.controller.supervisor.peak_force_n:.4f}',
+                'body_clearance_m': f'{result.body_clearance_m:.4f}',
+                'body_guard_force_n': f'{result.body_guard_force_n:.4f}',
             })
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])

@@ -139,6 +139,20 @@ class ArmModel:
                                             qs, zeros, zeros, physicsClientId=self._client)
         return np.vstack([np.asarray(jv), np.asarray(jw)])
 
+    def point_jacobian(self, q: Sequence[float], link: int,
+                       world_point: Sequence[float]) -> np.ndarray:
+        """The (3, n) translational Jacobian of a material point of ``link`` at q (world)."""
+        qs = [float(v) for v in q]
+        self._set(np.asarray(qs))
+        state = pybullet.getLinkState(self._robot, link, computeForwardKinematics=1,
+                                      physicsClientId=self._client)
+        rot = np.array(pybullet.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        local = rot.T @ (np.asarray(world_point, dtype=float) - np.asarray(state[4]))
+        zeros = [0.0] * len(qs)
+        jv, _ = pybullet.calculateJacobian(self._robot, link, [float(v) for v in local],
+                                           qs, zeros, zeros, physicsClientId=self._client)
+        return np.asarray(jv)
+
     def inverse_dynamics(self, q: Sequence[float], qd: Sequence[float]) -> np.ndarray:
         """g(q) + C(q, qd) qd: the torque that holds the arm's current motion unaccelerated."""
         qs = [float(v) for v in q]

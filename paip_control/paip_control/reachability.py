@@ -47,6 +47,16 @@ class Posture:
     clearance_m: float         # smallest distance of any arm link to the cabinet (< 0: inside)
 
 
+@dataclass(frozen=True)
+class BodyProximity:
+    """Where the arm's body comes nearest the cabinet."""
+
+    distance_m: float          # signed: < 0 inside a box
+    link: int                  # PyBullet link index on the arm
+    point: np.ndarray          # (3,) the nearest point on the arm, world, m
+    normal: np.ndarray         # (3,) unit, from the cabinet towards the arm
+
+
 class ArmClearance:
     """Steady postures of the impedance controller and their distance to the cabinet.
 
@@ -94,14 +104,29 @@ class ArmClearance:
     def closest(self, q: np.ndarray) -> tuple[float, int]:
         """That distance and the arm link it belongs to (-1: nothing within the query)."""
         self.model.pose(q)
+        nearest = self.closest_point(self.query_distance_m)
+        return (self.query_distance_m, -1) if nearest is None else (nearest.distance_m,
+                                                                     nearest.link)
+
+    def closest_point(self, within_m: float) -> BodyProximity | None:
+        """The arm's point nearest the cabinet at the joint state the model was last set to.
+
+        None when no link is within ``within_m``. The caller sets the state (``model.pose`` or
+        ``model.state``), so a control cycle that has just evaluated the model pays only for
+        the distance query.
+        """
         client, robot = self.model.client, self.model.robot
-        best, link = self.query_distance_m, -1
+        best = None
         for box in self._boxes:
-            for point in pybullet.getClosestPoints(robot, box, self.query_distance_m,
-                                                   physicsClientId=client):
-                if point[8] < best:
-                    best, link = float(point[8]), int(point[3])
-        return best, link
+            for point in pybullet.getClosestPoints(robot, box, within_m, physicsClientId=client):
+                if best is None or point[8] < best[8]:
+                    best = point
+        if best is None:
+            return None
+        # contactNormalOnB points from the box (B) towards the arm (A): away from the cabinet
+        return BodyProximity(distance_m=float(best[8]), link=int(best[3]),
+                             point=np.asarray(best[5], dtype=float),
+                             normal=np.asarray(best[7], dtype=float))
 
     def posture(self, x_goal: Sequence[float], q_start: np.ndarray | None = None) -> Posture:
         """Solve, then measure what is left of the position error and the clearance."""

@@ -48,6 +48,25 @@ class ArmSim:
                          contactDamping=300.0, physicsClientId=self.client)
         return body
 
+    def add_cabinet(self, boxes) -> list[int]:
+        """Fixed boxes (reachability.cabinet_boxes: walls, back, top) for the arm's body."""
+        bodies = []
+        for centre, half in boxes:
+            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half),
+                                           physicsClientId=self.client)
+            bodies.append(p.createMultiBody(0.0, shape, basePosition=list(centre),
+                                            physicsClientId=self.client))
+        return bodies
+
+    def touching(self, bodies: list[int]) -> dict[int, float]:
+        """Arm links touching any of ``bodies`` and the largest normal force on each, N."""
+        links: dict[int, float] = {}
+        for body in bodies:
+            for c in p.getContactPoints(bodyA=self.robot, bodyB=body,
+                                        physicsClientId=self.client):
+                links[c[3]] = max(links.get(c[3], 0.0), c[9])
+        return links
+
     def body_xy(self, body: int) -> np.ndarray:
         pose = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
         return np.asarray(pose[0][:2])

@@ -1,6 +1,5 @@
 """The arm's clearance map against the simulated controller and a simulated cabinet."""
 import numpy as np
-import pybullet as p
 import pytest
 from control_sim import BASE_XYZ, HOME, ArmSim
 from paip_control.impedance import ImpedanceGains, Target, compute_torque, yaw_of_down_rotation
@@ -51,12 +50,6 @@ def test_the_solved_posture_is_where_the_controller_comes_to_rest(arm, goal):
     assert abs(posture.clearance_m - arm.clearance(q_sim)) < 0.003
 
 
-def wall_contacts(sim: ArmSim, walls: list[int]) -> set[int]:
-    """Arm links touching any of the walls."""
-    return {c[3] for w in walls
-            for c in p.getContactPoints(bodyA=sim.robot, bodyB=w, physicsClientId=sim.client)}
-
-
 def test_the_map_predicts_where_the_elbow_meets_the_wall(arm):
     near_wall, middle = arm.posture(ELBOW_ON_WALL), arm.posture(MID_CABINET)
     assert near_wall.clearance_m < 0.0 < 0.03 < middle.clearance_m
@@ -64,14 +57,9 @@ def test_the_map_predicts_where_the_elbow_meets_the_wall(arm):
     for goal, expect_contact in ((MID_CABINET, False), (ELBOW_ON_WALL, True)):
         sim = ArmSim()
         try:
-            walls = []
-            for centre, half in cabinet_boxes(*WORKSPACE, 0.75):
-                shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half),
-                                               physicsClientId=sim.client)
-                walls.append(p.createMultiBody(0.0, shape, basePosition=list(centre),
-                                               physicsClientId=sim.client))
+            walls = sim.add_cabinet(cabinet_boxes(*WORKSPACE, 0.75))
             drive(sim, goal, 6.0)
-            touching = wall_contacts(sim, walls)
+            touching = set(sim.touching(walls))
         finally:
             sim.close()
         assert (ELBOW_LINK in touching) == expect_contact, (goal, touching)

@@ -23,11 +23,13 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.ros_messages import occupancy_grid_msg, path_msg
-from paip_control.arm_params import ARM_MODEL_PARAMS, arm_model_from_params
+from paip_control.arm_params import (ARM_MODEL_PARAMS, CABINET_HEIGHT, WORKSPACE_MAX,
+                                     WORKSPACE_MIN, arm_model_from_params,
+                                     cabinet_boxes_from_params, workspace_from_params)
 from paip_control.impedance import yaw_of_down_rotation
-from paip_control.reachability import ArmClearance, cabinet_boxes, clearance_on_cells
+from paip_control.reachability import ArmClearance, clearance_on_cells
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import MOTION, UNREACHABLE, Intent
 from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
@@ -41,16 +43,15 @@ THROTTLE_S = 2.0
 EE_HEIGHT = ParamSpec('ee_height_m', 0.10, 'z of the published plan above the shelf, m.',
                       min=0.0, max=1.0)
 WORKSPACE = (
-    ParamSpec('workspace_min_xy', [0.30, 0.05], 'Workspace lower corner in world, m.'),
-    ParamSpec('workspace_max_xy', [0.85, 0.60], 'Workspace upper corner in world, m.'),
+    WORKSPACE_MIN,
+    WORKSPACE_MAX,
     ParamSpec('grid_size', 100, 'Cells per side of the cost map.', min=2, max=1024),
 )
 # What keeps the arm's body off the cabinet (paip_control.reachability): the arm's model, the
 # cabinet's height, and the least clearance of an end-effector cell.
 ARM_REACH = (
     *ARM_MODEL_PARAMS,
-    ParamSpec('cabinet_height_m', 0.75, 'Interior height of the cabinet above the shelf, m.',
-              min=0.05, max=5.0),
+    CABINET_HEIGHT,
     ParamSpec('arm_reach_layer', True,
               'Forbid end-effector cells where the arm at rest comes closer than '
               'arm_clearance_m to the cabinet\'s walls, back or top.'),
@@ -89,9 +90,7 @@ class PlannerNodeBase(Node):
     def __init__(self, name: str, params: tuple[ParamSpec, ...]):
         super().__init__(name)
         self.p = declare_parameters(self, params)
-        lo, hi = np.array(self.p.workspace_min_xy), np.array(self.p.workspace_max_xy)
-        if lo.shape != (2,) or hi.shape != (2,) or np.any(hi <= lo):
-            raise ParameterError('workspace_min_xy / workspace_max_xy must be 2 values, min < max')
+        lo, hi = workspace_from_params(self.p)
         self.workspace_lo, self.workspace_hi = lo, hi
         self.frame = GridFrame(tuple(lo), float((hi - lo)[0] / self.p.grid_size))
         self.arm_floor = self._arm_reach_floor() if self.p.arm_reach_layer else None
@@ -118,8 +117,7 @@ class PlannerNodeBase(Node):
         model, q_home = arm_model_from_params(self.p)
         try:
             arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
-                               cabinet_boxes(self.workspace_lo, self.workspace_hi,
-                                             self.p.cabinet_height_m))
+                               cabinet_boxes_from_params(self.p))
             n = self.p.grid_size
             clearance = clearance_on_cells(arm, self.workspace_lo, self.frame.resolution_m,
                                            (n, n), self.p.ee_height_m,

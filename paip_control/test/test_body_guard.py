@@ -1,0 +1,123 @@
+"""The body guard (paip_control.body_guard) in the controller, against a simulated cabinet."""
+import numpy as np
+import pybullet as p
+import pytest
+from control_sim import BASE_XYZ, HOME, ArmSim
+from paip_control.body_guard import BodyGuard, BodyGuardConfig
+from paip_control.controller import ControllerConfig, ImpedanceController
+from paip_control.impedance import ImpedanceGains, yaw_of_down_rotation
+from paip_control.kinematics import ArmModel
+from paip_control.reachability import ArmClearance, cabinet_boxes
+from paip_control.safety import Contact, SafetyConfig
+
+DT = 1.0 / 240.0
+CABINET = cabinet_boxes((0.30, 0.05), (0.85, 0.60), 0.75)
+ELBOW_LINK = 2          # lbr_iiwa_link_3
+# From the entrance towards the left wall at mid-depth: the elbow meets the wall once the end
+# effector is left of x = 0.40 (test_reachability), while the point path stays inside.
+TOWARDS_LEFT_WALL = np.array([[0.575, 0.08], [0.575, 0.33], [0.36, 0.33]])
+MID_CABINET = np.array([[0.575, 0.08], [0.575, 0.30], [0.50, 0.30]])
+NEAR_RIGHT_WALL = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
+
+
+@pytest.fixture(scope='module')
+def model():
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    yield arm
+    arm.close()
+
+
+def test_point_jacobian_matches_finite_differences(model):
+    rng = np.random.default_rng(1)
+    q = HOME + rng.uniform(-0.3, 0.3, 7)
+    link = 3
+    model.pose(q)
+    frame = p.getLinkState(model.robot, link, computeForwardKinematics=1,
+                           physicsClientId=model.client)
+    local = np.array([0.03, -0.02, 0.05])
+    rot = np.array(p.getMatrixFromQuaternion(frame[5])).reshape(3, 3)
+    point = np.asarray(frame[4]) + rot @ local
+
+    def world(qq):
+        model.pose(qq)
+        state = p.getLinkState(model.robot, link, computeForwardKinematics=1,
+                               physicsClientId=model.client)
+        r = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+        return np.asarray(state[4]) + r @ local
+
+    jac = model.point_jacobian(q, link, point)
+    eps = 1e-3
+    for i in range(7):
+        dq = np.zeros(7)
+        dq[i] = eps
+        np.testing.assert_allclose((world(q + dq) - world(q - dq)) / (2 * eps), jac[:, i],
+                                   atol=3e-4)
+    assert np.all(jac[:, link + 1:] == 0.0)   # joints beyond the link do not move it
+
+
+def follow(path: np.ndarray, guarded: bool, seconds: float) -> dict:
+    """The loop's controller (20 N planar clamp) along path in the cabinet, guard on or off."""
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    walls = sim.add_cabinet(CABINET)
+    guard = None
+    if guarded:
+        yaw = yaw_of_down_rotation(arm.pose(HOME)[1])
+        guard = BodyGuard(ArmClearance(arm, HOME, yaw, CABINET), BodyGuardConfig())
+    ctl = ImpedanceController(arm, ControllerConfig(
+        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
+        gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
+                             max_planar_force_n=20.0)), guard)
+    ctl.set_plan(path, 0.0)
+    log = {'wall_force': {}, 'guard_force': [], 'clearance': []}
+    try:
+        for _ in range(int(seconds / DT)):
+            q, qd = sim.joints()
+            ctl.set_contact(Contact(*sim.contact()), sim.time_s)
+            result = ctl.update(q, qd, sim.time_s)
+            sim.step(result.command.tau)
+            for link, force in sim.touching(walls).items():
+                log['wall_force'][link] = max(log['wall_force'].get(link, 0.0), force)
+            log['guard_force'].append(result.body_guard_force_n)
+            log['clearance'].append(result.body_clearance_m)
+        log['final'] = result.position
+    finally:
+        arm.close()
+        sim.close()
+    return log
+
+
+def test_the_guard_keeps_the_elbow_off_the_wall_where_the_point_path_would_put_it():
+    bare = follow(TOWARDS_LEFT_WALL, guarded=False, seconds=14.0)
+    assert ELBOW_LINK in bare['wall_force']          # the scene is a real hazard...
+    guarded = follow(TOWARDS_LEFT_WALL, guarded=True, seconds=14.0)
+    assert guarded['wall_force'] == {}               # ...which the guard prevents
+    assert max(guarded['guard_force']) > 1.0
+    assert min(guarded['clearance']) > 0.0
+    # compliant, not frozen: the end effector still went most of the way
+    assert 0.36 < guarded['final'][0] < 0.42 and abs(guarded['final'][1] - 0.33) < 0.01
+
+
+def test_the_guard_is_silent_in_the_middle_of_the_cabinet():
+    log = follow(MID_CABINET, guarded=True, seconds=9.0)
+    assert max(log['guard_force']) == 0.0 and log['wall_force'] == {}
+    assert np.linalg.norm(log['final'][:2] - MID_CABINET[-1]) < 0.002
+
+
+def test_a_goal_the_reach_layer_allows_is_still_reached_with_the_guard_on():
+    # at rest at (0.70, 0.28) lbr_iiwa_link_4 is 3 cm from the right wall (above the reach
+    # layer's 2 cm); arriving, the posture lags and swings it closer, where the guard acts
+    log = follow(NEAR_RIGHT_WALL, guarded=True, seconds=10.0)
+    assert log['wall_force'] == {}
+    assert np.linalg.norm(log['final'][:2] - NEAR_RIGHT_WALL[-1]) < 0.002
+
+
+def test_a_guard_on_another_model_is_refused(model):
+    other = ArmModel(base_xyz=BASE_XYZ)
+    try:
+        yaw = yaw_of_down_rotation(other.pose(HOME)[1])
+        guard = BodyGuard(ArmClearance(other, HOME, yaw, CABINET), BodyGuardConfig())
+        with pytest.raises(ValueError, match='own arm model'):
+            ImpedanceController(model, ControllerConfig(q_home=HOME), guard)
+    finally:
+        other.close()
