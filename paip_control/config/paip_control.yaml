@@ -48,8 +48,9 @@
     workspace_min_xy: [0.30, 0.05]
     workspace_max_xy: [0.85, 0.60]
     cabinet_height_m: 0.75
-    body_guard_distance_m: 0.03   # m; 0: off
-    body_guard_stiffness_n_m: 600.0
+    body_guard_distance_m: 0.02   # m (the planners' arm_clearance_m); 0: off
+    body_guard_stiffness_n_m: 1000.0
+    body_guard_damping_ns_m: 30.0
     body_guard_max_force_n: 15.0
     # Loop.
     trigger: joint_state

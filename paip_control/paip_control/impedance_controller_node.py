@@ -97,11 +97,13 @@ PARAMS = [
     WORKSPACE_MIN,
     WORKSPACE_MAX,
     CABINET_HEIGHT,
-    ParamSpec('body_guard_distance_m', 0.03,
+    ParamSpec('body_guard_distance_m', 0.02,
               'The arm\'s body closer than this to the cabinet is pushed away (0: off), m.',
               0.0, 0.2),
-    ParamSpec('body_guard_stiffness_n_m', 600.0,
+    ParamSpec('body_guard_stiffness_n_m', 1000.0,
               'Repulsion per metre inside body_guard_distance_m, N/m.', 0.0, 1e5),
+    ParamSpec('body_guard_damping_ns_m', 30.0,
+              'Repulsion per m/s of the point closing on the cabinet, N s/m.', 0.0, 1e4),
     ParamSpec('body_guard_max_force_n', 15.0, 'Clamp of the body guard\'s repulsion, N.',
               0.0, 200.0),
     ParamSpec('tactile_timeout_s', 0.5,
@@ -296,7 +298,8 @@ class ImpedanceControllerNode(Node):
         clearance = ArmClearance(self.model, q_home, yaw, cabinet_boxes_from_params(p))
         return BodyGuard(clearance, BodyGuardConfig(
             activation_distance_m=p.body_guard_distance_m,
-            stiffness_n_m=p.body_guard_stiffness_n_m, max_force_n=p.body_guard_max_force_n))
+            stiffness_n_m=p.body_guard_stiffness_n_m, damping_ns_m=p.body_guard_damping_ns_m,
+            max_force_n=p.body_guard_max_force_n))
 
     def _publish_diagnostics(self, result: CycleResult | None, stamp: float) -> None:
         status = DiagnosticStatus(name='impedance_controller', hardware_id='paip_arm')
