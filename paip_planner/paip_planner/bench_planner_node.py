@@ -50,12 +50,14 @@ def main(argv: list[str] | None = None) -> int:
     from rosgraph_msgs.msg import Clock
     from tqdm import tqdm
 
+    from paip_bringup.ros_messages import occupancy_grid_msg
     from paip_bringup.testing import RosGraph
     from paip_planner import grid_geometry as gg
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     maps = {True: wall_map(True), False: wall_map(False)}
     grids = {k: v / 100.0 for k, v in maps.items()}
+    messages = {k: occupancy_grid_msg(v.astype(np.int8), ORIGIN, RES) for k, v in maps.items()}
     args.out.mkdir(parents=True, exist_ok=True)
     with domain_id() as domain, tempfile.TemporaryDirectory() as logs:
         graph = RosGraph(domain, pathlib.Path(logs))
@@ -89,8 +91,10 @@ def main(argv: list[str] | None = None) -> int:
             map_pub = graph.publisher(OccupancyGrid, '/paip/cost_map', latched)
             odom_pub = graph.publisher(Odometry, '/paip/ee_odom')
             goal_pub = graph.publisher(PointStamped, '/paip/goal')
+            # the synthetic walls span the whole map, start and goal lie 2 cm from the side
+            # walls: the arm reach layer would forbid both and leave nothing to measure
             graph.start_executable('paip_planner', 'interactive_planner',
-                                   params={'use_sim_time': True})
+                                   params={'use_sim_time': True, 'arm_reach_layer': False})
             for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal'):
                 graph.wait_for_subscribers(topic, timeout=30.0)
             odom = Odometry()
@@ -104,18 +108,11 @@ def main(argv: list[str] | None = None) -> int:
             steps = int(args.duration_s / args.switch_s)
             with tqdm(total=steps, desc='bench-planner-node') as bar:
                 while time.monotonic() < end:
-                    msg = OccupancyGrid()
-                    msg.header.frame_id = 'world'
-                    msg.info.width = msg.info.height = N
-                    msg.info.resolution = RES
-                    msg.info.origin.position.x, msg.info.origin.position.y = ORIGIN
-                    msg.info.origin.orientation.w = 1.0
-                    msg.data = maps[top].astype(np.int8).ravel().tolist()
                     odom_pub.publish(odom)
                     goal_pub.publish(goal)
                     with lock:
                         state['top'], state['sent'] = top, time.monotonic()
-                    map_pub.publish(msg)
+                    map_pub.publish(messages[top])
                     time.sleep(args.switch_s)  # pacing of the load generator, not a wait
                     top = not top
                     bar.update(1)
