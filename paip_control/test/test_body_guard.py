@@ -2,7 +2,7 @@
 import numpy as np
 import pybullet as p
 import pytest
-from control_sim import BASE_XYZ, HOME, ArmSim
+from control_sim import BASE_XYZ, DT_S, HOME, ArmSim
 from paip_control.body_guard import BodyGuard, BodyGuardConfig
 from paip_control.controller import ControllerConfig, ImpedanceController
 from paip_control.impedance import ImpedanceGains, yaw_of_down_rotation
@@ -10,7 +10,6 @@ from paip_control.kinematics import ArmModel
 from paip_control.reachability import ArmClearance, cabinet_boxes
 from paip_control.safety import Contact, SafetyConfig
 
-DT = 1.0 / 240.0
 CABINET = cabinet_boxes((0.30, 0.05), (0.85, 0.60), 0.75)
 ELBOW_LINK = 2          # lbr_iiwa_link_3
 # From the entrance towards the left wall at mid-depth: the elbow meets the wall once the end
@@ -18,13 +17,6 @@ ELBOW_LINK = 2          # lbr_iiwa_link_3
 TOWARDS_LEFT_WALL = np.array([[0.575, 0.08], [0.575, 0.33], [0.36, 0.33]])
 MID_CABINET = np.array([[0.575, 0.08], [0.575, 0.30], [0.50, 0.30]])
 NEAR_RIGHT_WALL = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
-
-
-@pytest.fixture(scope='module')
-def model():
-    arm = ArmModel(base_xyz=BASE_XYZ)
-    yield arm
-    arm.close()
 
 
 def test_point_jacobian_matches_finite_differences(model):
@@ -71,7 +63,7 @@ def follow(path: np.ndarray, guarded: bool, seconds: float) -> dict:
     ctl.set_plan(path, 0.0)
     log = {'wall_force': {}, 'guard_force': [], 'clearance': []}
     try:
-        for _ in range(int(seconds / DT)):
+        for _ in range(int(seconds / DT_S)):
             q, qd = sim.joints()
             ctl.set_contact(Contact(*sim.contact()), sim.time_s)
             result = ctl.update(q, qd, sim.time_s)

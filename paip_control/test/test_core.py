@@ -17,13 +17,6 @@ DT = 1.0 / 240.0
 L_PATH = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
 
 
-@pytest.fixture(scope='module')
-def model():
-    arm = ArmModel(base_xyz=BASE_XYZ)
-    yield arm
-    arm.close()
-
-
 def test_home_pose_matches_the_bridge_facts(model):
     x, rot = model.pose(HOME)
     np.testing.assert_allclose(x, [0.575, 0.08, 0.10], atol=2e-4)
