@@ -65,12 +65,25 @@ def main(argv: list[str] | None = None) -> int:
             clock_pub = graph.publisher(Clock, '/clock', 10)
             t_wall0 = time.monotonic()
 
-            def tick():
-                ns = int((time.monotonic() - t_wall0) * 1e9)
-                msg = Clock()
-                msg.clock.sec, msg.clock.nanosec = divmod(ns, 1_000_000_000)
-                clock_pub.publish(msg)
-            graph.node.create_timer(1.0 / 240.0, tick)  # as the bridge: one /clock a step
+            clock_stop = threading.Event()
+
+            def publish_clock():
+                """As the bridge: one /clock per 1/240 s step, from its own thread.
+
+                A 240 Hz timer on the probe's executor reached only about 15 Hz once the
+                planner's plans were coming in (measured), and a coarse /clock caps every
+                sim-time timer of the node under test: the bench then measured its own clock.
+                """
+                period, tick = 1.0 / 240.0, 0
+                while not clock_stop.is_set():
+                    ns = int((time.monotonic() - t_wall0) * 1e9)
+                    msg = Clock()
+                    msg.clock.sec, msg.clock.nanosec = divmod(ns, 1_000_000_000)
+                    clock_pub.publish(msg)
+                    tick += 1
+                    clock_stop.wait(max(0.0, t_wall0 + tick * period - time.monotonic()))
+            clock_thread = threading.Thread(target=publish_clock, daemon=True)
+            clock_thread.start()
             state = {'sent': None, 'top': None, 'latencies': []}
             lock = threading.Lock()
 
@@ -120,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
             solve = [m.solve_time_s for m in stats.messages]
             exact = sum(m.exact for m in stats.messages)
         finally:
+            clock_stop.set()
+            clock_thread.join(timeout=1.0)
             graph.close()
     lat = np.array(state['latencies']) * 1e3
     switches = int(args.duration_s / args.switch_s)
