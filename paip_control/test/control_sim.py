@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 from paip_control.kinematics import resolve_urdf
+from paip_control.safety import Contact
 
 BASE_XYZ = (0.575, -0.03, 0.25)
 HOME = np.array([1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0])
@@ -88,6 +89,15 @@ class ArmSim:
                                     forces=[float(t) for t in tau], physicsClientId=self.client)
         p.stepSimulation(physicsClientId=self.client)
         self.time_s += DT_S
+
+    def sense_and_update(self, controller):
+        """One control cycle's input side: joint state and strongest contact into the controller.
+
+        Returns the controller's CycleResult; the caller decides when its torque is applied.
+        """
+        q, qd = self.joints()
+        controller.set_contact(Contact(*self.contact()), self.time_s)
+        return controller.update(q, qd, self.time_s)
 
     def close(self) -> None:
         p.disconnect(self.client)

@@ -8,7 +8,7 @@ from paip_control.controller import ControllerConfig, ImpedanceController
 from paip_control.impedance import ImpedanceGains, yaw_of_down_rotation
 from paip_control.kinematics import ArmModel
 from paip_control.reachability import ArmClearance, cabinet_boxes
-from paip_control.safety import Contact, SafetyConfig
+from paip_control.safety import SafetyConfig
 
 CABINET = cabinet_boxes((0.30, 0.05), (0.85, 0.60), 0.75)
 ELBOW_LINK = 2          # lbr_iiwa_link_3
@@ -64,9 +64,7 @@ def follow(path: np.ndarray, guarded: bool, seconds: float) -> dict:
     log = {'wall_force': {}, 'guard_force': [], 'clearance': []}
     try:
         for _ in range(int(seconds / DT_S)):
-            q, qd = sim.joints()
-            ctl.set_contact(Contact(*sim.contact()), sim.time_s)
-            result = ctl.update(q, qd, sim.time_s)
+            result = sim.sense_and_update(ctl)
             sim.step(result.command.tau)
             for link, force in sim.touching(walls).items():
                 log['wall_force'][link] = max(log['wall_force'].get(link, 0.0), force)

@@ -143,9 +143,8 @@ def run_closed_loop(boxes=(), seconds=12.0, path=L_PATH, force_limit_n=15.0, del
     pending = [np.zeros(7)] * delay_steps
     try:
         for _ in range(int(seconds / DT)):
-            q, qd = sim.joints()
-            ctl.set_contact(Contact(*sim.contact()), sim.time_s)
-            result = ctl.update(q, qd, sim.time_s)
+            qd = sim.joints()[1]
+            result = sim.sense_and_update(ctl)
             pending.append(result.command.tau)
             sim.step(pending.pop(0) if delay_steps else result.command.tau)
             log['speed'].append(float(np.max(np.abs(qd))))
