@@ -24,6 +24,15 @@
     nogo_radius_m: 0.02           # radius of a no-go mark
     switch_improvement: 0.1       # a fresh plan replaces the followed one when J is this much lower
     unreachable_confirm_s: 3.0    # sim s a map-based unreachability proof must hold to give up
+    # push re-aiming (push_direction.py): when the way the arm comes leaves the pushed object
+    # no room (a wall, a neighbour), go round it to a staging point and push along the
+    # direction with most room
+    push_staging: true
+    push_clearance_m: 0.06        # staging point this far behind the object's rear face
+    perception_push_m: 0.04       # room a perception push needs
+    wrist_radius_m: 0.055         # an object holding the task target must move this past it
+    staging_tolerance_m: 0.015    # staging point reached within this distance
+    staging_timeout_s: 8.0        # sim s to reach it before pushing from where the arm is
     seed: 0
     # the arm's reach layer (every planner): cells where the arm's body at rest would come
     # closer than arm_clearance_m to the cabinet's walls, back or top are forbidden (cost 1)

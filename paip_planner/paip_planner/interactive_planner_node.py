@@ -22,10 +22,12 @@ from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHABLE, Intent,
-                                        MotionIntention)
+                                        MotionIntention, StagingConfig)
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path
+from paip_planner.push_direction import PushGeometry
+from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
 
@@ -70,6 +72,23 @@ PARAMS = (
               'Sim seconds a map-based proof that the task target is unreachable must hold '
               'before the goal is given up; meanwhile the arm approaches it.',
               min=0.0, max=1e6),
+    ParamSpec('push_staging', True,
+              'Re-aim a push that has no room the way the arm comes: go round the object and '
+              'push it along the direction with most room (push_direction.py).'),
+    ParamSpec('push_clearance_m', 0.06,
+              'Staging point this far behind the pushed object (clear of the wrist), m.',
+              min=0.0, max=0.3),
+    ParamSpec('perception_push_m', 0.04,
+              'Free translation a perception push needs beyond the object, m.',
+              min=0.0, max=0.3),
+    ParamSpec('wrist_radius_m', 0.055,
+              'Wrist radius at the end effector: an object holding the task target must move '
+              'this far past it, m.', min=0.0, max=0.3),
+    ParamSpec('staging_tolerance_m', 0.015, 'Staging point reached within this distance, m.',
+              min=0.001, max=0.2),
+    ParamSpec('staging_timeout_s', 8.0,
+              'Sim seconds to reach a staging point before pushing from where the arm is.',
+              min=0.0, max=1e6),
     ParamSpec('seed', 0, 'Seed of the planner optimiser.', min=0, max=2**31 - 1),
 )
 
@@ -94,7 +113,7 @@ class InteractivePlannerNode(PlannerNodeBase):
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
                                          self.p.perception_timeout_s,
-                                         self.p.unreachable_confirm_s)
+                                         self.p.unreachable_confirm_s, self._staging_config())
         self.progress = ProgressChecker(self.p.progress_movement_m,
                                         self.p.progress_time_allowance_s)
         self.nogo = NoGoMarks(self.p.nogo_radius_m / self.frame.resolution_m)
@@ -104,6 +123,14 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.last_path: np.ndarray | None = None   # cell coordinates
         self.reach: dict | None = None             # the active Reach goal, judged by the worker
         self._start(self.p.replan_rate_hz, 'planner')
+
+    def _staging_config(self) -> StagingConfig | None:
+        if not self.p.push_staging:
+            return None
+        geometry = PushGeometry(self.workspace_lo, self.workspace_hi,
+                                clearance_m=self.p.push_clearance_m)
+        return StagingConfig(geometry, self.p.perception_push_m, self.p.wrist_radius_m,
+                             self.p.staging_tolerance_m, self.p.staging_timeout_s)
 
     # --- inputs (executor thread): store the latest good value ----------------------------
     def _unknown_cost(self) -> float:
@@ -160,18 +187,40 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self._nogo_task = task.copy()   # marks belong to one task target
                 self.nogo.clear()
                 self.progress.reset()
-            if (grid_version, self.nogo.version) != self.planned_version:
-                self.planner.set_map(self.nogo.apply(grid))
-                self.planned_version = (grid_version, self.nogo.version)
-            self._replan(ee, task, objects, grid_stamp)
+            t0 = time.perf_counter()
+            now_s = self.get_clock().now().nanoseconds * 1e-9
+            intent = self._intent(ee, task, objects, now_s)
+            version = (grid_version, self.nogo.version, intent.avoid is not None,
+                       self.intention.staging_version)
+            if version != self.planned_version or self.planner.cost is None:
+                self.planner.set_map(self._planning_grid(grid, intent))
+                self.planned_version = version
+            self._replan(intent, ee, task, grid_stamp, now_s, t0)
         self._update_reach()
 
-    def _replan(self, ee: np.ndarray, task: np.ndarray, objects, grid_stamp) -> None:
-        t0 = time.perf_counter()
+    def _intent(self, ee: np.ndarray, task: np.ndarray, objects, now_s: float) -> Intent:
+        """The motion intent of this cycle; staging points must be reachable on the last map."""
         world_path = (self.frame.to_world(self.last_path) if self.last_path is not None
                       else np.zeros((0, 2)))
-        now_s = self.get_clock().now().nanoseconds * 1e-9
-        intent = self.intention.update(task, world_path, objects, ee, now_s)
+        start = self.frame.to_cells(ee)
+
+        def staging_ok(xy: np.ndarray) -> bool:
+            return (self.planner.cost is not None
+                    and self.planner.reachable(self._nearest_traversable(start),
+                                               self.frame.to_cells(xy)))
+        return self.intention.update(task, world_path, objects, ee, now_s, staging_ok)
+
+    def _planning_grid(self, grid: np.ndarray, intent: Intent) -> np.ndarray:
+        """The planner's copy of the map: no-go marks, and the object to go round while staging."""
+        planning = self.nogo.apply(grid)
+        if intent.avoid is not None:
+            inside = cells_inside(self.frame.to_cells(intent.avoid), planning.shape)
+            planning = planning.copy() if planning is grid else planning
+            planning[inside] = 1.0
+        return planning
+
+    def _replan(self, intent: Intent, ee: np.ndarray, task: np.ndarray, grid_stamp,
+                now_s: float, t0: float) -> None:
         ee_cells = self.frame.to_cells(ee)
         start = self._nearest_traversable(ee_cells)
         result = None
@@ -278,8 +327,9 @@ class InteractivePlannerNode(PlannerNodeBase):
         self._publish_stats(stats, stamp, now_s, grid_stamp)
         self._publish_intent(intent.mode, intent.object_id, intent.reason, intent.target, task,
                              stamp)
-        if self.last_intent is None or intent.mode != getattr(self, '_logged_mode', None):
-            self._logged_mode = intent.mode
+        kind = (intent.mode, intent.object_id, intent.staging)
+        if kind != getattr(self, '_logged_kind', None):   # a new intent, not a new cycle of it
+            self._logged_kind = kind
             self.get_logger().info(f'intent {MODE_NAMES[intent.mode]}: {intent.reason}')
 
 

@@ -27,12 +27,23 @@ the can). After the limit the current estimate is used as it is.
    still touching the objects around the target). Until then the intent is MOTION with
    ``approach`` set: the planner heads for the reachable cell nearest the target, which
    brings the skin to where the map is in doubt.
+
+Pushes are re-aimed (with a StagingConfig): when an object is to be pushed (perceived under rule
+2 or 3, or holding the task target) and the way the arm comes gives it too little room (a wall
+or a neighbour right behind it), push_direction chooses once per object the direction with
+room, and the intent first points at a staging point behind the object on that side (going
+round the object, ``avoid``); from there the push is the plain intent above. Why:
+push_direction's docstring (objects jammed against the back wall, targets lost behind them).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
+
+from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
+from paip_planner.push_direction import (PushGeometry, PushPlan, choose_push, clear_shift,
+                                         rear_extent)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -51,6 +62,28 @@ class PoolObject:
     operable: bool = True
 
 
+@dataclass(frozen=True)
+class StagingConfig:
+    """Where pushes may be re-aimed (push_direction): the geometry and the push lengths (m)."""
+
+    geometry: PushGeometry
+    perception_push_m: float = 0.04   # room a perception push needs
+    wrist_radius_m: float = 0.055     # clearing a target: the object must move this past it
+    staging_tolerance_m: float = 0.015
+    staging_timeout_s: float = 8.0
+    max_push_m: float = 0.15          # longest push considered
+
+
+@dataclass
+class StagingContext:
+    """What one update() knows for re-aiming a push."""
+
+    objects: list
+    ee_xy: np.ndarray | None
+    now_s: float | None
+    staging_ok: object   # callable(xy) -> bool, or None
+
+
 @dataclass
 class Intent:
     """Where the planner heads now and why."""
@@ -60,57 +93,22 @@ class Intent:
     object_id: int = 0
     reason: str = ''
     approach: bool = False  # plan to the reachable cell nearest target (unconfirmed proof)
-
-
-def point_in_polygon(point: np.ndarray, polygon: np.ndarray) -> bool:
-    """Even-odd rule; False for polygons of fewer than three vertices."""
-    if len(polygon) < 3:
-        return False
-    x, y = point
-    xs, ys = polygon[:, 0], polygon[:, 1]
-    xn, yn = np.roll(xs, -1), np.roll(ys, -1)
-    crosses = (ys > y) != (yn > y)
-    with np.errstate(divide='ignore', invalid='ignore'):
-        x_at = xs + (y - ys) * (xn - xs) / (yn - ys)
-    return bool(np.count_nonzero(crosses & (x < x_at)) % 2)
-
-
-def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distances from points p (..., 2) to segments a-b (..., 2), broadcast."""
-    ab = b - a
-    denom = np.maximum(np.sum(ab * ab, axis=-1), 1e-18)
-    t = np.clip(np.sum((p - a) * ab, axis=-1) / denom, 0.0, 1.0)
-    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
-
-
-def polyline_polygon_distance(path: np.ndarray, polygon: np.ndarray) -> float:
-    """Smallest distance between a polyline and a closed polygon (0 when they meet or overlap)."""
-    if len(path) == 0 or len(polygon) == 0:
-        return float('inf')
-    if any(point_in_polygon(p, polygon) for p in path):
-        return 0.0
-    if len(path) == 1:
-        path = np.vstack([path, path])
-    a, b = path[:-1][:, None, :], path[1:][:, None, :]
-    c, d = polygon[None, :, :], np.roll(polygon, -1, axis=0)[None, :, :]
-
-    def cross(u, v):
-        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-    d1, d2 = cross(b - a, c - a), cross(b - a, d - a)
-    d3, d4 = cross(d - c, a - c), cross(d - c, b - c)
-    if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
-        return 0.0
-    distances = np.minimum.reduce([
-        _point_segment_distance(c, a, b), _point_segment_distance(d, a, b),
-        _point_segment_distance(a, c, d), _point_segment_distance(b, c, d)])
-    return float(distances.min())
+    staging: bool = False   # target is a staging point before a push (push_direction)
+    avoid: np.ndarray | None = None  # footprint (world) to go round on the way to it
 
 
 class MotionIntention:
     """Chooses the planning target from the task target, the current path and the memory pool."""
 
     def __init__(self, t_conf: float, margin_m: float = 0.005,
-                 perception_timeout_s: float = float('inf'), unreachable_confirm_s: float = 0.0):
+                 perception_timeout_s: float = float('inf'), unreachable_confirm_s: float = 0.0,
+                 staging: StagingConfig | None = None):
+        self.staging = staging
+        self._push: PushPlan | None = None
+        self._push_since_s: float | None = None
+        self._push_purpose, self._push_phase = '', ''
+        self._push_decided: set[tuple[int, str]] = set()
+        self.staging_version = 0   # bumped by every new staging (the planner re-loads its map)
         self.t_conf = t_conf
         self.margin_m = margin_m
         self.perception_timeout_s = perception_timeout_s
@@ -137,11 +135,12 @@ class MotionIntention:
 
     def update(self, task_target: np.ndarray, path: np.ndarray,
                objects: list[PoolObject], ee_xy: np.ndarray | None = None,
-               now_s: float | None = None) -> Intent:
+               now_s: float | None = None, staging_ok=None) -> Intent:
         """The intent for this cycle; ``path`` is the current plan in world xy (may be empty).
 
         ``now_s`` (the node clock, sim time) drives perception_timeout_s; without it no
-        perception times out.
+        perception times out. ``staging_ok(xy) -> bool`` says whether the planner can reach a
+        staging point; without it (or without a StagingConfig) every push goes the natural way.
         """
         task_target = np.asarray(task_target, dtype=float)
         for obj in objects:
@@ -155,9 +154,12 @@ class MotionIntention:
         if focus is not None and now_s is not None and self._focus_since_s is not None \
                 and now_s - self._focus_since_s > self.perception_timeout_s:
             self._timed_out.add(focus.id)
+        staged = StagingContext(objects, ee_xy, now_s, staging_ok)
         if focus is not None and not self.settled(focus):
-            return Intent(PERCEPTION, focus.centroid.copy(), focus.id,
-                          f'perceiving object {focus.id} (Tr(P) = {focus.trace:.3g})')
+            return self._through_staging(
+                Intent(PERCEPTION, focus.centroid.copy(), focus.id,
+                       f'perceiving object {focus.id} (Tr(P) = {focus.trace:.3g})'),
+                focus, 'perceive', staged)
         self.focus_id = None
         candidates = [obj for obj in objects
                       if not self.settled(obj) and len(path) > 0 and self.on_path(obj, path)]
@@ -166,13 +168,19 @@ class MotionIntention:
             chosen = min(candidates, key=lambda o: float(np.linalg.norm(o.centroid - origin)))
             self.focus_id = chosen.id
             self._focus_since_s = now_s
-            return Intent(PERCEPTION, chosen.centroid.copy(), chosen.id,
-                          f'unmodelled object {chosen.id} lies on the path')
+            return self._through_staging(
+                Intent(PERCEPTION, chosen.centroid.copy(), chosen.id,
+                       f'unmodelled object {chosen.id} lies on the path'),
+                chosen, 'perceive', staged)
         inside = [obj for obj in objects if point_in_polygon(task_target, obj.footprint)]
-        if inside:
-            return Intent(MOTION, task_target, 0,
-                          f'task target inside operable object {inside[0].id}: push it')
-        return Intent(MOTION, task_target, 0, 'heading for the task target')
+        plain = (Intent(MOTION, task_target, 0,
+                        f'task target inside operable object {inside[0].id}: push it')
+                 if inside else Intent(MOTION, task_target, 0, 'heading for the task target'))
+        for obj in self.near_target(task_target, objects):
+            intent = self._through_staging(plain, obj, 'clear', staged, task_target)
+            if intent.staging:
+                return intent
+        return plain
 
     def planner_verdict(self, intent: Intent, failure_reason: str,
                         now_s: float | None = None) -> Intent:
@@ -182,9 +190,9 @@ class MotionIntention:
         outside the map, after unreachable_confirm_s of proofs in a row (node clock ``now_s``)
         for one that rests on the map; before that, MOTION with ``approach`` set.
         """
-        if intent.mode != MOTION:
+        if intent.mode != MOTION or intent.staging:
             self._proof_since_s = None   # perceiving changes the map: a fresh clock after it
-            return intent
+            return intent                # (a staging point is not the task target)
         if 'goal outside the map' in failure_reason:
             return Intent(UNREACHABLE, intent.target, 0,
                           f'task target unreachable: {failure_reason}')
@@ -206,3 +214,84 @@ class MotionIntention:
         return Intent(MOTION, intent.target, 0,
                       f'approaching the task target: {failure_reason} (unconfirmed)',
                       approach=True)
+
+    def _through_staging(self, intent: Intent, obj: PoolObject, purpose: str,
+                         ctx: StagingContext, task_target: np.ndarray | None = None) -> Intent:
+        """``intent``, or first a push of ``obj`` along a direction with room (push_direction).
+
+        purpose 'perceive': the push is ``intent`` itself (towards the centroid) once the arm
+        is at the staging point. 'clear': the object stands within the wrist's radius of the
+        task target; it is pushed until the wrist fits at the target (push_end), then
+        ``intent``. One choice per object and purpose, made when the object first needs
+        pushing; each phase ends within staging_tolerance_m or after staging_timeout_s.
+        """
+        cfg = self.staging
+        if cfg is None or ctx.staging_ok is None or ctx.ee_xy is None:
+            return intent
+        key = (obj.id, purpose)
+        if key not in self._push_decided:
+            self._push_decided.add(key)
+            self._decide_push(obj, purpose, ctx, task_target)
+        push = self._push
+        if push is None or push.object_id != obj.id or self._push_purpose != purpose:
+            return intent
+        goal = push.staging if self._push_phase == 'staging' else push.push_end
+        waited = (ctx.now_s - self._push_since_s
+                  if ctx.now_s is not None and self._push_since_s is not None else 0.0)
+        if (np.linalg.norm(ctx.ee_xy - goal) <= cfg.staging_tolerance_m
+                or waited > cfg.staging_timeout_s):
+            if self._push_phase == 'staging' and push.push_end is not None:
+                self._push_phase, self._push_since_s = 'pushing', ctx.now_s
+                self.staging_version += 1
+                return self._push_intent(intent, obj, push)
+            self._push = None
+            return intent
+        if self._push_phase == 'pushing':
+            return self._push_intent(intent, obj, push)
+        d = push.direction
+        return Intent(intent.mode, push.staging.copy(), obj.id,
+                      f'going round object {obj.id} to push it along ({d[0]:.2f}, {d[1]:.2f}): '
+                      f'{push.room_m * 100:.1f} cm of room there, '
+                      f'{push.natural_room_m * 100:.1f} cm the way the arm came',
+                      staging=True, avoid=push.footprint)
+
+    @staticmethod
+    def _push_intent(intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
+        d = push.direction
+        return Intent(intent.mode, push.push_end.copy(), obj.id,
+                      f'pushing object {obj.id} along ({d[0]:.2f}, {d[1]:.2f}) clear of the '
+                      'task target', staging=True)
+
+    def _decide_push(self, obj: PoolObject, purpose: str, ctx: StagingContext,
+                     task_target: np.ndarray | None) -> None:
+        cfg = self.staging
+        obstacles = [o.footprint for o in ctx.objects if o.id != obj.id and len(o.footprint) >= 3]
+        if purpose == 'perceive':
+            def needed(_direction):
+                return cfg.perception_push_m
+            natural = obj.centroid - ctx.ee_xy
+        else:
+            def needed(direction):
+                return clear_shift(obj.footprint, direction, task_target, cfg.wrist_radius_m,
+                                   cfg.geometry, cfg.max_push_m)
+            natural = task_target - ctx.ee_xy
+        plan = choose_push(obj.id, obj.footprint, obj.centroid, natural, needed, obstacles,
+                           cfg.geometry, ctx.staging_ok, cfg.max_push_m)
+        if plan is None:
+            return
+        if purpose == 'clear':
+            travel = (needed(plan.direction) + 0.01 - cfg.wrist_radius_m
+                      - rear_extent(obj.footprint, obj.centroid, plan.direction))
+            plan = replace(plan, push_end=obj.centroid + travel * plan.direction)
+        self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'
+        self._push_since_s = ctx.now_s
+        self.staging_version += 1
+
+    def near_target(self, task_target: np.ndarray, objects: list[PoolObject]) -> list[PoolObject]:
+        """Operable objects within the wrist's radius of the task target, nearest first."""
+        if self.staging is None:
+            return []
+        distance = {o.id: polyline_polygon_distance(task_target[None, :], o.footprint)
+                    for o in objects if o.operable and len(o.footprint) >= 3}
+        return sorted((o for o in objects if distance.get(o.id, np.inf)
+                       < self.staging.wrist_radius_m), key=lambda o: distance[o.id])

@@ -338,6 +338,12 @@ class GridPlanner:
         k = int(np.argmin((cols + 0.5 - goal[0]) ** 2 + (rows + 0.5 - goal[1]) ** 2))
         return np.array([cols[k] + 0.5, rows[k] + 0.5])
 
+    def reachable(self, start: np.ndarray, goal: np.ndarray) -> bool:
+        """Whether goal lies in a traversable cell of start's component (a plan can exist)."""
+        if self.cost is None or self._endpoint_problem(goal):
+            return False
+        return not self._endpoint_problem(start) and self._connected('operable', start, goal)
+
     def _connected(self, tier: str, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the cells of a and b lie in one 4-connected component of the tier."""
         labels = self._labels[tier]

@@ -1,0 +1,146 @@
+"""Which way to push an object: the direction with room beyond it (no ROS in here).
+
+Why: left to the planner, the arm pushes an object the way its path meets it, which in a
+cabinet reached from the front is towards the back. In the dense E3 cabinets that jammed the
+object against the back wall or its neighbours; perception then rightly found it blocked
+(force without motion), it became inoperable on the map, and a target within the wrist's radius
+(about 5.3 cm at the end effector's height) of it could no longer be reached: the arm stopped
+7 to 33 mm short at 17 N (E3 objects_11 seed 2, objects_12 seeds 1 and 2, with the body guard).
+A person pushes such an object sideways, along the wall, into the gap beside it. Here the
+direction is chosen once per object, from the memory pool's footprints and the cabinet's walls:
+the arm first goes round the object to a staging point on the side opposite the chosen
+direction, then pushes through it.
+
+Only when the way the arm would push anyway has too little room is another way chosen, so the
+cabinets that already worked keep their pushes.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from paip_planner.polygons import points_in_polygon, polyline_polygon_distance
+
+
+@dataclass(frozen=True)
+class PushGeometry:
+    """The cabinet seen by the push chooser (world, m)."""
+
+    workspace_lo: np.ndarray
+    workspace_hi: np.ndarray
+    directions: int = 16        # candidate push directions, evenly spaced
+    step_m: float = 0.005       # resolution of the room measure
+    clearance_m: float = 0.06   # staging point this far behind the object's rear face
+
+
+@dataclass(frozen=True)
+class PushPlan:
+    """A chosen push: move the wrist to ``staging`` then push along ``direction``."""
+
+    object_id: int
+    footprint: np.ndarray       # the object's footprint when the push was chosen (world)
+    direction: np.ndarray       # unit vector, world
+    staging: np.ndarray         # world xy
+    room_m: float               # free translation along direction before a wall or an object
+    natural_room_m: float       # the same for the direction the arm would have pushed in
+    push_end: np.ndarray | None = None   # where the wrist stops pushing (None: the intent's)
+
+
+def boundary_points(polygon: np.ndarray, step_m: float) -> np.ndarray:
+    """The polygon's vertices and points along its edges at most step_m apart."""
+    points = [polygon]
+    for a, b in zip(polygon, np.roll(polygon, -1, axis=0)):
+        n = int(np.ceil(np.linalg.norm(b - a) / step_m))
+        if n > 1:
+            t = np.linspace(0.0, 1.0, n, endpoint=False)[1:, None]
+            points.append(a + t * (b - a))
+    return np.vstack(points)
+
+
+def room_along(footprint: np.ndarray, direction: np.ndarray, obstacles: list[np.ndarray],
+               geometry: PushGeometry, cap_m: float) -> float:
+    """How far the footprint can translate along direction before it meets a wall or obstacle.
+
+    Sampled every geometry.step_m up to cap_m: the footprint's boundary must stay inside the
+    workspace and outside every obstacle polygon, and no obstacle vertex may fall inside it.
+    """
+    edge = boundary_points(footprint, geometry.step_m)
+    shifts = np.arange(geometry.step_m, cap_m + 1e-9, geometry.step_m)
+    for shift in shifts:
+        moved = edge + shift * direction
+        if (np.any(moved < geometry.workspace_lo - 1e-9)
+                or np.any(moved > geometry.workspace_hi + 1e-9)):
+            return float(shift - geometry.step_m)
+        for obstacle in obstacles:
+            if (points_in_polygon(moved, obstacle).any()
+                    or points_in_polygon(obstacle - shift * direction, footprint).any()):
+                return float(shift - geometry.step_m)
+    return float(cap_m)
+
+
+def clear_shift(footprint: np.ndarray, direction: np.ndarray, point: np.ndarray,
+                radius_m: float, geometry: PushGeometry, cap_m: float) -> float:
+    """Smallest translation along direction leaving the footprint radius_m clear of point.
+
+    inf when cap_m is not enough. What clearing a task target takes: the wrist (radius_m
+    around the end effector) must fit at the target beside the moved object.
+    """
+    for shift in np.arange(0.0, cap_m + 1e-9, geometry.step_m):
+        if polyline_polygon_distance(point[None, :], footprint + shift * direction) >= radius_m:
+            return float(shift)
+    return float('inf')
+
+
+def rear_extent(footprint: np.ndarray, through: np.ndarray, direction: np.ndarray) -> float:
+    """Distance from ``through`` back to the footprint's rear face along direction (>= 0)."""
+    return max(0.0, float(np.max((through - footprint) @ direction)))
+
+
+def unit(vector: np.ndarray) -> np.ndarray | None:
+    """The unit vector, None for a (near) zero one."""
+    norm = float(np.linalg.norm(vector))
+    return None if norm < 1e-9 else np.asarray(vector, dtype=float) / norm
+
+
+def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
+                natural: np.ndarray, needed, obstacles: list[np.ndarray],
+                geometry: PushGeometry, staging_ok, cap_m: float = 0.15) -> PushPlan | None:
+    """A push with more room than the natural one, or None to push the natural way.
+
+    ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
+    the arm would push in. ``needed(direction) -> float``: the translation the push needs (m,
+    inf: none is enough). ``staging_ok(xy) -> bool``: whether the planner can reach a staging
+    point. A direction is feasible when its room covers its need; feasible directions are
+    scored by how little they turn away from the natural one, and without one the most room
+    relative to the need wins, when that beats the natural push by 1 cm.
+    """
+    natural = unit(natural)
+    if natural is None or len(footprint) < 3:
+        return None
+    natural_need = needed(natural)
+    natural_room = room_along(footprint, natural, obstacles, geometry,
+                              min(natural_need, cap_m) + geometry.step_m)
+    if natural_room >= natural_need:
+        return None
+    best: tuple[tuple, PushPlan] | None = None
+    for angle in np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions):
+        direction = np.array([np.cos(angle), np.sin(angle)])
+        need = needed(direction)
+        if not np.isfinite(need):
+            continue
+        staging = through - direction * (rear_extent(footprint, through, direction)
+                                         + geometry.clearance_m)
+        if not staging_ok(staging):
+            continue
+        room = room_along(footprint, direction, obstacles, geometry, need + geometry.step_m)
+        score = (room >= need, min(room - need, 0.0), float(direction @ natural))
+        if best is None or score > best[0]:
+            best = (score, PushPlan(object_id, footprint, direction, staging, room,
+                                    natural_room))
+    if best is None:
+        return None
+    shortfall = min(natural_room - natural_need, 0.0) if np.isfinite(natural_need) else -cap_m
+    if not best[0][0] and best[0][1] < shortfall + 0.01:
+        return None
+    return best[1]

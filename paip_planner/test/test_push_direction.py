@@ -1,0 +1,149 @@
+"""Push re-aiming: room beyond an object, the chosen direction, and the staging intents."""
+import numpy as np
+import pytest
+
+from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, MotionIntention,
+                                        PoolObject, StagingConfig)
+from paip_planner.push_direction import PushGeometry, choose_push, room_along
+
+LO, HI = np.array([0.30, 0.05]), np.array([0.85, 0.60])
+GEOMETRY = PushGeometry(LO, HI)
+
+
+def box(cx: float, cy: float, half: float = 0.03) -> np.ndarray:
+    return np.array([[cx - half, cy - half], [cx + half, cy - half],
+                     [cx + half, cy + half], [cx - half, cy + half]])
+
+
+def always(_xy) -> bool:
+    return True
+
+
+def need(metres: float):
+    return lambda _direction: metres
+
+
+def test_room_is_the_gap_to_the_wall_or_the_neighbour():
+    against_back = box(0.55, 0.55)                       # 2 cm from the back wall (y 0.60)
+    assert room_along(against_back, np.array([0.0, 1.0]), [], GEOMETRY, 0.2) == \
+        pytest.approx(0.02, abs=GEOMETRY.step_m)
+    assert room_along(against_back, np.array([0.0, -1.0]), [], GEOMETRY, 0.2) == 0.2
+    neighbour = box(0.65, 0.55)                           # 4 cm gap on the right
+    assert room_along(against_back, np.array([1.0, 0.0]), [neighbour], GEOMETRY, 0.2) == \
+        pytest.approx(0.04, abs=GEOMETRY.step_m)
+
+
+def test_thin_obstacle_between_samples_still_blocks():
+    # a neighbour's corner poking into the path of the box's flat face: caught by the test of
+    # the obstacle's vertices inside the moved footprint, not by the footprint's edge points
+    wedge = np.array([[0.56, 0.40], [0.60, 0.36], [0.64, 0.40], [0.60, 0.4401]])
+    room = room_along(box(0.60, 0.50), np.array([0.0, -1.0]), [wedge], GEOMETRY, 0.2)
+    assert room == pytest.approx(0.0259, abs=GEOMETRY.step_m)
+
+
+def test_natural_push_with_room_is_kept():
+    assert choose_push(1, box(0.55, 0.30), np.array([0.55, 0.30]), np.array([0.0, 1.0]),
+                       need(0.04), [], GEOMETRY, always) is None
+
+
+def test_box_against_back_wall_is_pushed_sideways_into_the_gap():
+    host = box(0.55, 0.55)
+    right_neighbour = box(0.62, 0.55)                      # 1 cm gap on the right
+    plan = choose_push(1, host, np.array([0.55, 0.55]), np.array([0.0, 1.0]), need(0.09),
+                       [right_neighbour], GEOMETRY, always)
+    assert plan is not None and plan.natural_room_m < 0.03
+    assert plan.room_m >= 0.09
+    assert plan.direction[0] < -0.9          # left, along the wall, where the room is
+    # staging on the right-hand face, the wrist clear of the box's rear face
+    assert plan.staging[0] == pytest.approx(0.55 + 0.03 + GEOMETRY.clearance_m, abs=1e-9)
+
+
+def test_unreachable_staging_points_are_not_chosen():
+    host = box(0.55, 0.55)
+
+    def left_only(xy) -> bool:   # the planner can reach staging points left of the box only
+        return xy[0] < 0.55
+    plan = choose_push(1, host, np.array([0.55, 0.55]), np.array([0.0, 1.0]), need(0.09), [],
+                       GEOMETRY, left_only)
+    assert plan is not None and plan.staging[0] < 0.55 and plan.direction[0] > 0.9
+    assert choose_push(1, host, np.array([0.55, 0.55]), np.array([0.0, 1.0]), need(0.09), [],
+                       GEOMETRY, lambda _xy: False) is None
+
+
+def staging_intention() -> MotionIntention:
+    return MotionIntention(t_conf=0.5, perception_timeout_s=30.0,
+                           staging=StagingConfig(GEOMETRY, staging_timeout_s=8.0))
+
+
+def test_perception_of_a_jammed_object_goes_round_it_first():
+    mi = staging_intention()
+    jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
+    path = np.array([[0.55, 0.10], [0.55, 0.58]])
+    ee = np.array([0.55, 0.40])
+    first = mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 0.0, always)
+    assert first.mode == PERCEPTION and first.object_id == 7 and first.staging
+    assert np.array_equal(first.avoid, jammed.footprint)
+    # beside the box (a push along the wall), not in front of it
+    assert first.target[1] > 0.50 and abs(first.target[0] - 0.55) > 0.06
+    # the planner's failure to reach the staging point is no proof against the task target
+    assert mi.planner_verdict(first, 'no path: not connected', 0.1).staging
+    # at the staging point the push itself: aimed at the object from there
+    at_staging = mi.update(np.array([0.55, 0.58]), path, [jammed], first.target, 2.0, always)
+    assert at_staging.mode == PERCEPTION and not at_staging.staging
+    assert np.allclose(at_staging.target, jammed.centroid) and at_staging.avoid is None
+    # the choice is made once per object: no second staging after the push began
+    again = mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 3.0, always)
+    assert not again.staging
+
+
+def test_staging_times_out_into_the_natural_push():
+    mi = staging_intention()
+    jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
+    path = np.array([[0.55, 0.10], [0.55, 0.58]])
+    ee = np.array([0.55, 0.40])
+    assert mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 0.0, always).staging
+    assert mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 7.9, always).staging
+    late = mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 8.1, always)
+    assert not late.staging and np.allclose(late.target, jammed.centroid)
+
+
+def test_target_inside_a_jammed_box_is_cleared_sideways():
+    mi = staging_intention()
+    target = np.array([0.55, 0.55])
+    host = PoolObject(3, 2, target.copy(), box(0.55, 0.55), trace=0.1)   # modelled, operable
+    ee = np.array([0.55, 0.40])
+    intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert intent.mode == MOTION and intent.staging and intent.object_id == 3
+    # from the staging point: push until the wrist (5.5 cm) fits at the target beside the box
+    pushing = mi.update(target, np.array([ee, target]), [host], intent.target, 1.0, always)
+    assert pushing.mode == MOTION and pushing.staging and pushing.avoid is None
+    direction = np.sign(0.55 - intent.target[0])        # from the staging side through the box
+    wrist_face = pushing.target[0] + 0.055 * direction  # where the box's rear face ends up
+    assert abs(wrist_face - 0.55) >= 0.055
+    # then MOTION to the task target itself
+    done = mi.update(target, np.array([ee, target]), [host], pushing.target, 2.0, always)
+    assert done.mode == MOTION and not done.staging and np.array_equal(done.target, target)
+
+
+def test_box_jammed_just_behind_a_free_target_is_cleared_first():
+    # target in free space 2 cm in front of a box against the back wall: the wrist cannot fit
+    # there, and pushing the box the way the arm comes (towards the wall) gives no room
+    mi = staging_intention()
+    target = np.array([0.55, 0.50])
+    blocker = PoolObject(3, 2, np.array([0.55, 0.55]), box(0.55, 0.55), trace=0.1)
+    ee = np.array([0.55, 0.30])
+    intent = mi.update(target, np.array([ee, target]), [blocker], ee, 0.0, always)
+    assert intent.mode == MOTION and intent.staging and intent.object_id == 3
+    assert abs(intent.target[0] - 0.55) > 0.08     # staging beside the box, pushed along the wall
+    # a box the wrist clears anyway is left alone
+    far = PoolObject(4, 2, np.array([0.55, 0.59]), box(0.55, 0.59, half=0.005), trace=0.1)
+    plain = staging_intention().update(target, np.array([ee, target]), [far], ee, 0.0, always)
+    assert not plain.staging and np.array_equal(plain.target, target)
+
+
+def test_without_staging_config_pushes_go_the_natural_way():
+    mi = MotionIntention(t_conf=0.5)
+    jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
+    intent = mi.update(np.array([0.55, 0.58]), np.array([[0.55, 0.10], [0.55, 0.58]]),
+                       [jammed], np.array([0.55, 0.40]), 0.0, always)
+    assert intent.mode == PERCEPTION and not intent.staging
