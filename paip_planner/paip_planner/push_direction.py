@@ -111,9 +111,10 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
     ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
     the arm would push in. ``needed(direction) -> float``: the translation the push needs (m,
     inf: none is enough). ``staging_ok(xy) -> bool``: whether the planner can reach a staging
-    point. A direction is feasible when its room covers its need; feasible directions are
-    scored by how little they turn away from the natural one, and without one the most room
-    relative to the need wins, when that beats the natural push by 1 cm.
+    point. Only a direction whose room covers its need is taken (the one turning least away
+    from the natural one): going round an object for a push that still jams buys nothing and
+    costs the detour (measured: E3 objects_6 seed 0 went round for 1.0 cm of room instead of
+    0.5 cm, and took 30.5 s instead of 23.2 s).
     """
     natural = unit(natural)
     if natural is None or len(footprint) < 3:
@@ -123,7 +124,7 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                               min(natural_need, cap_m) + geometry.step_m)
     if natural_room >= natural_need:
         return None
-    best: tuple[tuple, PushPlan] | None = None
+    best: tuple[float, PushPlan] | None = None
     for angle in np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions):
         direction = np.array([np.cos(angle), np.sin(angle)])
         need = needed(direction)
@@ -134,13 +135,8 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         if not staging_ok(staging):
             continue
         room = room_along(footprint, direction, obstacles, geometry, need + geometry.step_m)
-        score = (room >= need, min(room - need, 0.0), float(direction @ natural))
-        if best is None or score > best[0]:
-            best = (score, PushPlan(object_id, footprint, direction, staging, room,
-                                    natural_room))
-    if best is None:
-        return None
-    shortfall = min(natural_room - natural_need, 0.0) if np.isfinite(natural_need) else -cap_m
-    if not best[0][0] and best[0][1] < shortfall + 0.01:
-        return None
-    return best[1]
+        turn = float(direction @ natural)
+        if room >= need and (best is None or turn > best[0]):
+            best = (turn, PushPlan(object_id, footprint, direction, staging, room,
+                                   natural_room))
+    return None if best is None else best[1]

@@ -147,3 +147,12 @@ def test_without_staging_config_pushes_go_the_natural_way():
     intent = mi.update(np.array([0.55, 0.58]), np.array([[0.55, 0.10], [0.55, 0.58]]),
                        [jammed], np.array([0.55, 0.40]), 0.0, always)
     assert intent.mode == PERCEPTION and not intent.staging
+
+
+def test_no_detour_for_a_push_that_would_jam_anyway():
+    # boxed in: 0.5 cm to the back wall, 1 cm to the neighbours on either side, the arm's way
+    # blocked by the wall: no direction gives the 4 cm a perception push needs
+    host = box(0.55, 0.565)
+    walls = [box(0.62, 0.565), box(0.48, 0.565), box(0.55, 0.485, half=0.04)]
+    assert choose_push(1, host, np.array([0.55, 0.565]), np.array([0.0, 1.0]), need(0.04),
+                       walls, GEOMETRY, always) is None
