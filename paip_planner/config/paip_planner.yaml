@@ -26,8 +26,9 @@
     unreachable_confirm_s: 3.0    # sim s a map-based unreachability proof must hold to give up
     # push re-aiming (push_direction.py): when the way the arm comes leaves the pushed object
     # no room (a wall, a neighbour), go round it to a staging point and push along the
-    # direction with most room
-    push_staging: true
+    # direction with room. Off: E3 seeds 0-5 gave 52 of 60 with it as without it, and the
+    # episodes where it acted took 13 to 30 s longer (README, docs/results/e3_push_staging)
+    push_staging: false
     push_clearance_m: 0.06        # staging point this far behind the object's rear face
     perception_push_m: 0.04       # room a perception push needs
     wrist_radius_m: 0.055         # an object holding the task target must move this past it

@@ -72,9 +72,10 @@ PARAMS = (
               'Sim seconds a map-based proof that the task target is unreachable must hold '
               'before the goal is given up; meanwhile the arm approaches it.',
               min=0.0, max=1e6),
-    ParamSpec('push_staging', True,
+    ParamSpec('push_staging', False,
               'Re-aim a push that has no room the way the arm comes: go round the object and '
-              'push it along the direction with most room (push_direction.py).'),
+              'push it along a direction with room (push_direction.py). Off: measured no gain '
+              'in E3 (52 of 60 either way) and 13 to 30 s longer episodes where it acted.'),
     ParamSpec('push_clearance_m', 0.06,
               'Staging point this far behind the pushed object (clear of the wrist), m.',
               min=0.0, max=0.3),
