@@ -6,6 +6,8 @@ summary file. Lockstep keeps the episode deterministic and independent of machin
 """
 import json
 
+from paip_bringup.episode import ControllerActivity
+from paip_bringup.recording import read_bag
 from paip_msgs.msg import EpisodeStatus, PlannerStats
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -35,3 +37,29 @@ def test_a_short_episode_reaches_its_target_without_catastrophe(ros_graph, tmp_p
     assert len(stats.messages) > 50, 'the planner must have replanned throughout'
     assert any(m.exact for m in stats.messages)
     assert (out / 'bag' / 'metadata.yaml').exists()
+    assert_controller_activity_matches_the_bag(summary, out / 'bag')
+
+
+def assert_controller_activity_matches_the_bag(summary: dict, bag) -> None:
+    """The summary's guard and back-off times are the controller's own /diagnostics.
+
+    The bag also holds the diagnostics from before the episode started, and it is closed when
+    the episode ends; replayed over the episode's last sim_time_s, they must give the summary's
+    times within a diagnostics period or two (where the window's edges fall).
+    """
+    samples = []
+    for _, _, array in read_bag(bag, {'/diagnostics'}):
+        stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
+        for status in array.status:
+            if status.name == 'impedance_controller':
+                values = {kv.key: kv.value for kv in status.values}
+                samples.append((stamp_s, status.message,
+                                float(values.get('body_guard_force_n', 0.0))))
+    assert samples, 'the controller published no diagnostics'
+    start_s = samples[-1][0] - summary['sim_time_s']
+    replayed = ControllerActivity()
+    for sample in samples:
+        if sample[0] >= start_s:
+            replayed.add(*sample)
+    assert summary['backoff_s'] == pytest.approx(replayed.backoff_s, abs=0.25)
+    assert summary['body_guard_s'] == pytest.approx(replayed.body_guard_s, abs=0.25)

@@ -36,6 +36,9 @@ class EpisodeSummary:
     replan_hz: float = 0.0
     replans: int = 0
     max_contact_force_n: float = 0.0
+    body_guard_s: float = 0.0            # sim time the body guard pushed the arm off the cabinet
+    body_guard_max_force_n: float = 0.0  # its largest repulsion, N
+    backoff_s: float = 0.0               # sim time the controller backed off a contact
     objects: list[ObjectReport] = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -55,6 +58,8 @@ class EpisodeSummary:
             f'objects in the memory pool: {len(self.objects)}, touched: {len(touched)}, '
             f'found inoperable (avoided): {len(inoperable)}',
             f'largest contact force: {self.max_contact_force_n:.1f} N',
+            f'controller: body guard active {self.body_guard_s:.1f} s (largest repulsion '
+            f'{self.body_guard_max_force_n:.1f} N), backing off a contact {self.backoff_s:.1f} s',
         ]
         for o in touched:
             k, c, f = o.theta
@@ -62,6 +67,41 @@ class EpisodeSummary:
                          f'f {f:.2f} N], {"operable" if o.operable else "INOPERABLE"}, '
                          f'cost {o.operational_cost:.2f}, {o.samples} samples')
         return '\n'.join(lines)
+
+
+# The status message of impedance_controller's /diagnostics while it backs off a contact
+# (paip_control.safety.ControlState.BACKOFF; paip_control depends on this package, not back).
+BACKOFF_STATE = 'BACKOFF'
+CONTROLLER_DIAGNOSTICS = 'impedance_controller'
+
+
+@dataclass
+class ControllerActivity:
+    """Sim time the controller spent in its safety behaviours, from its /diagnostics.
+
+    Why from /diagnostics: the controller already reports its state and the body guard's force
+    there (at diagnostics_rate_hz, 10 Hz by default, and on every state change), so the summary
+    needs no new interface. Each sample stands for the sim time since the previous one, so a
+    behaviour is resolved to one diagnostics period; samples whose stamp does not advance (a
+    reset clock, a duplicate) count for nothing.
+    """
+
+    body_guard_s: float = 0.0
+    body_guard_max_force_n: float = 0.0
+    backoff_s: float = 0.0
+    _last_stamp_s: float | None = None
+
+    def add(self, stamp_s: float, state: str, body_guard_force_n: float) -> None:
+        """One controller diagnostics sample (state as ControlState's value)."""
+        dt = 0.0 if self._last_stamp_s is None else stamp_s - self._last_stamp_s
+        if self._last_stamp_s is None or dt > 0.0:
+            self._last_stamp_s = stamp_s
+        dt = max(dt, 0.0)
+        if body_guard_force_n > 0.0:
+            self.body_guard_s += dt
+            self.body_guard_max_force_n = max(self.body_guard_max_force_n, body_guard_force_n)
+        if state == BACKOFF_STATE:
+            self.backoff_s += dt
 
 
 class TargetSequencer:

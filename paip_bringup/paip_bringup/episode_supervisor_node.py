@@ -13,13 +13,15 @@ import sys
 import time
 
 from action_msgs.msg import GoalStatus
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.action import ActionClient
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
-from paip_bringup.episode import EpisodeSummary, ObjectReport, TargetSequencer
+from paip_bringup.episode import (CONTROLLER_DIAGNOSTICS, ControllerActivity, EpisodeSummary,
+                                  ObjectReport, TargetSequencer)
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.message_text import message_class
@@ -81,6 +83,7 @@ class EpisodeSupervisor(Node):
         self.episode: EpisodeStatus | None = None
         self.last_objects_cdr: bytes | None = None
         self.stats_count = 0
+        self.controller_activity = ControllerActivity()
         self.start_sim_s: float | None = None
         self.start_wall = time.monotonic()
         self.goal_handle = None
@@ -110,6 +113,20 @@ class EpisodeSupervisor(Node):
             self.last_objects_cdr = cdr
         elif topic == '/paip/planner/stats' and not self.done:
             self.stats_count += 1
+        elif topic == '/diagnostics' and self.start_sim_s is not None and not self.done:
+            self._on_diagnostics(deserialize_message(cdr, DiagnosticArray))
+
+    def _on_diagnostics(self, array: DiagnosticArray) -> None:
+        stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
+        for status in array.status:
+            if status.name != CONTROLLER_DIAGNOSTICS:
+                continue
+            values = {kv.key: kv.value for kv in status.values}
+            try:
+                guard_force_n = float(values.get('body_guard_force_n', 0.0))
+            except ValueError:
+                guard_force_n = 0.0
+            self.controller_activity.add(stamp_s, status.message, guard_force_n)
 
     def _on_episode(self, status: EpisodeStatus) -> None:
         if self.episode is None or status.episode != self.episode.episode:
@@ -211,6 +228,9 @@ class EpisodeSupervisor(Node):
             sim_time_s=sim_time, wall_time_s=time.monotonic() - self.start_wall,
             replan_hz=self.stats_count / sim_time if sim_time > 0 else 0.0,
             replans=self.stats_count, max_contact_force_n=status.max_contact_force_n,
+            body_guard_s=self.controller_activity.body_guard_s,
+            body_guard_max_force_n=self.controller_activity.body_guard_max_force_n,
+            backoff_s=self.controller_activity.backoff_s,
             objects=self._object_reports())
 
     def _object_reports(self) -> list[ObjectReport]:

@@ -62,7 +62,11 @@ def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
             'seed': seed, 'success': summary['success'],
             'catastrophic': summary['catastrophic'], 'outcome': summary['outcome'],
             'sim_time_s': summary['sim_time_s'], 'wall_time_s': summary['wall_time_s'],
-            'replan_hz': summary['replan_hz']}
+            'replan_hz': summary['replan_hz'],
+            # where the controller's safety behaviours acted (absent from older summaries)
+            'max_contact_force_n': summary.get('max_contact_force_n', 0.0),
+            'body_guard_s': summary.get('body_guard_s', 0.0),
+            'backoff_s': summary.get('backoff_s', 0.0)}
 
 
 def summary_table(lines: list[dict]) -> str:

@@ -6,7 +6,8 @@ from PIL import Image
 import pytest
 from rclpy.serialization import serialize_message
 
-from paip_bringup.episode import EpisodeSummary, ObjectReport, TargetSequencer
+from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
+                                  TargetSequencer)
 from paip_bringup.graph import BASELINE_PLANNER, PAIP_PLANNER, graph_nodes
 from paip_bringup.picture import load_trace, save_animation, save_picture
 from paip_bringup.recording import BagRecorder, read_bag
@@ -40,6 +41,26 @@ def test_summary_describes_touched_and_inoperable_objects():
     assert 'touched: 2, found inoperable (avoided): 1' in text
     assert 'object 2: modelled' in text and 'INOPERABLE' in text
     assert 'object 3' not in text
+
+
+def test_controller_activity_counts_sim_time_in_each_behaviour():
+    activity = ControllerActivity()
+    activity.add(10.0, 'TRACK', 0.0)         # the first sample only starts the clock
+    activity.add(10.1, 'TRACK', 3.5)         # guard active for the 0.1 s up to this sample
+    activity.add(10.3, 'BACKOFF', 7.0)       # both, 0.2 s
+    activity.add(10.3, 'BACKOFF', 9.0)       # same stamp: no time, but the peak counts
+    activity.add(10.2, 'BACKOFF', 0.0)       # stamp went back: nothing
+    activity.add(10.4, 'HOLD', 0.0)
+    assert activity.body_guard_s == pytest.approx(0.3)
+    assert activity.body_guard_max_force_n == 9.0
+    assert activity.backoff_s == pytest.approx(0.2)
+
+
+def test_summary_says_what_the_controller_did():
+    text = EpisodeSummary(body_guard_s=1.25, body_guard_max_force_n=6.0, backoff_s=0.5,
+                          targets_reached=[False]).describe()
+    assert 'body guard active 1.2 s (largest repulsion 6.0 N)' in text
+    assert 'backing off a contact 0.5 s' in text
 
 
 def test_the_loop_swaps_only_the_planner():
