@@ -1,0 +1,130 @@
+"""``paip target-clearance``: which generated cabinets a straight push cannot clear for the wrist.
+
+The arm reaches a target with the control point inside its wrist (about 5.3 cm in radius at the
+control point's height, more where the objects are touched), so every object within that radius
+of a target has to move out of the way, and the loop pushes it the way the arm comes, from the
+entrance towards the back wall (+y). This classifies each target of each cabinet of an experiment
+by the true scenario (no robot, no ROS), worst object first:
+- ``wall``: an object near the target meets a wall before it clears the target, even alone in
+  the cabinet: only a sideways push (or none) can make room;
+- ``neighbour``: an object near it meets another object first (movable, so a chain may go);
+- ``back``: every object near it clears the target pushed straight back;
+- ``free``: no object within the wrist's radius of the target.
+With results (``episodes.jsonl`` of ``paip experiment``), it counts successes per class, which is
+how the README's E3 analysis was made. Why: the loop's failures concentrate in one geometric
+class, and a user comparing planners should know how many of their cabinets belong to it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+from collections import defaultdict
+
+import numpy as np
+
+from paip_bringup.experiments import conditions
+from paip_planner.polygons import polyline_polygon_distance
+from paip_planner.push_direction import PushGeometry, clear_shift, room_along
+from paip_sim_bridge.scenario import GeneratorConfig, Scenario, generate
+
+CLASSES = ('wall', 'neighbour', 'back', 'free')   # worst first
+BACK = np.array([0.0, 1.0])                         # from the entrance towards the back wall
+MAX_PUSH_M = 0.3
+
+
+def target_class(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float) -> str:
+    """The worst class over the objects within wrist_radius_m of the target (module doc)."""
+    geometry = PushGeometry(np.asarray(scenario.workspace_min_xy, dtype=float),
+                            np.asarray(scenario.workspace_max_xy, dtype=float))
+    footprints = [o.footprint() for o in scenario.objects]
+    worst = 'free'
+    for i, footprint in enumerate(footprints):
+        if polyline_polygon_distance(target_xy[None, :], footprint) >= wrist_radius_m:
+            continue
+        need = clear_shift(footprint, BACK, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
+        if room_along(footprint, BACK, [], geometry, MAX_PUSH_M) < need:
+            found = 'wall'
+        elif room_along(footprint, BACK, footprints[:i] + footprints[i + 1:], geometry,
+                        MAX_PUSH_M) < need:
+            found = 'neighbour'
+        else:
+            found = 'back'
+        worst = min(worst, found, key=CLASSES.index)
+    return worst
+
+
+def cabinet_class(scenario: Scenario, wrist_radius_m: float) -> str:
+    """The worst class over the cabinet's targets."""
+    return min((target_class(scenario, np.asarray(t[:2], dtype=float), wrist_radius_m)
+                for t in scenario.targets), key=CLASSES.index)
+
+
+def load_outcomes(paths: list[pathlib.Path], planner: str) -> dict[tuple[str, int], list[bool]]:
+    """(condition, seed) -> successes of the planner's episodes, over every file given."""
+    outcomes: dict[tuple[str, int], list[bool]] = defaultdict(list)
+    for path in paths:
+        file = path / 'episodes.jsonl' if path.is_dir() else path
+        for text in file.read_text().splitlines():
+            if text.strip():
+                line = json.loads(text)
+                if line['planner'] == planner:
+                    outcomes[(line['condition'], line['seed'])].append(bool(line['success']))
+    return outcomes
+
+
+def report(experiment: str, seeds: range, wrist_radius_m: float,
+           outcomes: dict[tuple[str, int], list[bool]]) -> str:
+    """Markdown: one row per cabinet outside 'back'/'free' or with a failure, then totals."""
+    rows = ['| cabinet | class | episodes (success) |', '|---|---|---|']
+    totals: dict[str, list[int]] = {c: [0, 0, 0] for c in CLASSES}   # cabinets, episodes, wins
+    for condition in conditions(experiment):
+        if 'scenario_file' in condition.scenario:
+            continue
+        for seed in seeds:
+            scenario = generate(GeneratorConfig(seed=seed, **condition.scenario))
+            found = cabinet_class(scenario, wrist_radius_m)
+            runs = outcomes.get((condition.name, seed), [])
+            total = totals[found]
+            total[0] += 1
+            total[1] += len(runs)
+            total[2] += sum(runs)
+            if found in ('wall', 'neighbour') or not all(runs):
+                shown = ', '.join('yes' if r else 'no' for r in runs) or '-'
+                rows.append(f'| {condition.name} seed {seed} | {found} | {shown} |')
+    rows += ['', '| class | cabinets | episodes | success |', '|---|---|---|---|']
+    for name, (cabinets, episodes, wins) in totals.items():
+        rate = f'{wins}/{episodes}' if episodes else '-'
+        rows.append(f'| {name} | {cabinets} | {episodes} | {rate} |')
+    return '\n'.join(rows) + '\n'
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Classify an experiment's generated cabinets; count successes per class from results."""
+    parser = argparse.ArgumentParser(prog='paip target-clearance',
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument('experiment', choices=('e3', 'e4'))
+    parser.add_argument('--seed', type=int, default=0, help='first scenario seed')
+    parser.add_argument('--episodes', type=int, default=6, help='seeds per condition')
+    parser.add_argument('--wrist-radius-m', type=float, default=0.055,
+                        help="the wrist's radius around the control point, m (the planner's "
+                             'wrist_radius_m)')
+    parser.add_argument('--planner', default='paip', help='whose results to count')
+    parser.add_argument('results', nargs='*', type=pathlib.Path,
+                        help='episodes.jsonl files or folders of paip experiment')
+    args = parser.parse_intermixed_args(argv)   # results may follow the options
+    if args.episodes < 1 or not 0.0 < args.wrist_radius_m < 0.5:
+        parser.error('--episodes must be >= 1 and --wrist-radius-m in (0, 0.5)')
+    try:
+        outcomes = load_outcomes(args.results, args.planner)
+    except (OSError, ValueError, KeyError) as error:
+        print(f'paip target-clearance: {error}', file=sys.stderr)
+        return 2
+    sys.stdout.write(report(args.experiment, range(args.seed, args.seed + args.episodes),
+                            args.wrist_radius_m, outcomes))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""paip target-clearance: the straight-back push classes on hand-built cabinets."""
+import json
+
+import numpy as np
+
+from paip_bringup.target_clearance import cabinet_class, main, target_class
+from paip_sim_bridge.scenario import ObjectSpec, Scenario
+
+WRIST_M = 0.055
+
+
+def box(id_, x, y, depth=0.10, width=0.08):
+    return ObjectSpec(id=id_, shape='box', xy=[x, y], yaw=0.0, dims=[width, depth, 0.15],
+                      mass_kg=1.0, theta=[40.0, 10.0, 2.0])
+
+
+def test_a_box_holding_the_target_against_the_back_wall_needs_a_sideways_push():
+    # back wall at y = 0.60; the box's back face at 0.59: no room at all behind it
+    cabinet = Scenario(objects=[box(1, 0.55, 0.54)], targets=[[0.55, 0.53, 0.1]])
+    assert target_class(cabinet, np.array([0.55, 0.53]), WRIST_M) == 'wall'
+
+
+def test_the_same_box_mid_shelf_clears_alone_but_not_with_a_box_behind():
+    # target at the box's centre: 5 cm (half the depth) + the wrist's 5.5 cm = 10.5 cm of push
+    alone = Scenario(objects=[box(1, 0.55, 0.30)], targets=[[0.55, 0.30, 0.1]])
+    assert cabinet_class(alone, WRIST_M) == 'back'
+    behind = Scenario(objects=[box(1, 0.55, 0.30), box(2, 0.55, 0.42)],
+                      targets=[[0.55, 0.30, 0.1]])
+    assert cabinet_class(behind, WRIST_M) == 'neighbour'
+
+
+def test_the_worst_target_and_free_targets():
+    cabinet = Scenario(objects=[box(1, 0.55, 0.54)],
+                       targets=[[0.40, 0.20, 0.1], [0.55, 0.53, 0.1]])
+    assert target_class(cabinet, np.array([0.40, 0.20]), WRIST_M) == 'free'
+    assert cabinet_class(cabinet, WRIST_M) == 'wall'
+
+
+def test_the_command_counts_successes_per_class(tmp_path, capsys):
+    results = tmp_path / 'episodes.jsonl'
+    results.write_text(json.dumps({'condition': 'objects_6', 'planner': 'paip', 'seed': 0,
+                                   'success': False}) + '\n')
+    assert main(['e3', '--seed', '0', '--episodes', '1', str(results)]) == 0
+    out = capsys.readouterr().out
+    assert '| objects_6 seed 0 |' in out              # the failed episode is listed
+    counts = [line.split('|') for line in out.splitlines() if line.startswith('| ')
+              and line.split('|')[1].strip() in ('wall', 'neighbour', 'back', 'free')]
+    assert sum(int(c[2]) for c in counts) == 10       # one cabinet per E3 count, 6 to 15
+    assert sum(int(c[3]) for c in counts) == 1        # one episode given
