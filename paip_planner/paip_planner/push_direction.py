@@ -114,7 +114,13 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
     point. Only a direction whose room covers its need is taken (the one turning least away
     from the natural one): going round an object for a push that still jams buys nothing and
     costs the detour (measured: E3 objects_6 seed 0 went round for 1.0 cm of room instead of
-    0.5 cm, and took 30.5 s instead of 23.2 s).
+    0.5 cm, and took 30.5 s instead of 23.2 s). And only when the natural way is walled in (a
+    wall or a neighbour within the push it needs): a natural way with cap_m of room is kept
+    even when no push within cap_m clears the target along it (a target behind the object):
+    the arm, pushing on, slides the object aside along its round or slanted face. In 6 of the
+    8 E3 episodes where re-aiming acted the natural way had all of its 15.5 cm of room: two
+    took 14 and 30 s longer, one success became a time-out, three failed either way
+    (docs/results/e3_push_staging_seeds0-5 against e3_guard_seeds0-5).
     """
     natural = unit(natural)
     if natural is None or len(footprint) < 3:
@@ -122,7 +128,7 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
     natural_need = needed(natural)
     natural_room = room_along(footprint, natural, obstacles, geometry,
                               min(natural_need, cap_m) + geometry.step_m)
-    if natural_room >= natural_need:
+    if natural_room >= min(natural_need, cap_m):
         return None
     best: tuple[float, PushPlan] | None = None
     for angle in np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions):

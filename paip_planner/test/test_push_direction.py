@@ -46,6 +46,17 @@ def test_natural_push_with_room_is_kept():
                        need(0.04), [], GEOMETRY, always) is None
 
 
+def test_natural_push_with_room_is_kept_even_when_it_cannot_clear_within_the_cap():
+    # a target behind the box: pushing it back never clears it (need inf), but nothing walls
+    # the natural way in, so the arm pushes on rather than going round
+    assert choose_push(1, box(0.55, 0.30), np.array([0.55, 0.30]), np.array([0.0, 1.0]),
+                       need(float('inf')), [], GEOMETRY, always) is None
+    # the same box 2 cm from the back wall: walled in, so it is re-aimed
+    plan = choose_push(1, box(0.55, 0.55), np.array([0.55, 0.55]), np.array([0.0, 1.0]),
+                       lambda d: float('inf') if d[1] > 0.5 else 0.09, [], GEOMETRY, always)
+    assert plan is not None and abs(plan.direction[1]) <= 0.5
+
+
 def test_box_against_back_wall_is_pushed_sideways_into_the_gap():
     host = box(0.55, 0.55)
     right_neighbour = box(0.62, 0.55)                      # 1 cm gap on the right
