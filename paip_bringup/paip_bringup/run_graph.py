@@ -111,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     summary = run_episode(args, args.out, args.record, scenario_from_args(args),
                           composed=args.composed, env=dict(os.environ))
     print(json.dumps({k: summary[k] for k in ('outcome', 'success', 'catastrophic',
-                                               'sim_time_s', 'replan_hz')}))
+                                               'sim_time_s', 'replan_hz', 'max_contact_force_n',
+                                               'body_guard_s', 'backoff_s')}))
     return 0 if summary['success'] else 1
 
 
