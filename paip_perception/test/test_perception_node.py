@@ -110,8 +110,16 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
             force = THETA[0] * dx + THETA[1] * v + THETA[2] + rng.normal(0.0, 0.2)
         odom_pub.publish(odom(t, y, v))
         tact_pub.publish(tactile(t, y, force))
-        time.sleep(0.002)   # pacing so that depth-10 reliable queues are not overrun
-    msgs = objects.wait_for(1, timeout=20.0, predicate=modelled_ok)
+        # paced at the skin's own 240 Hz: the node's depth-10 queues hold 42 ms of it, and a
+        # faster feed lost frames when the CI machine stalled the node (one failure in CI)
+        time.sleep(1.0 / rate)
+    try:
+        msgs = objects.wait_for(1, timeout=20.0, predicate=modelled_ok)
+    except TimeoutError as error:
+        last = [(o.state, list(np.round(o.theta, 2)), o.sample_count, round(o.trace, 2))
+                for o in objects.messages[-1].objects] if objects.messages else []
+        raise AssertionError(f'pool never modelled theta {THETA} within 10 %; last pool '
+                             f'(state, theta, samples, trace): {last}') from error
     obj = msgs[-1].objects[0]
     assert obj.operable and 0.0 < obj.operational_cost < 1.0
     assert obj.trace <= 25.0 and obj.sample_count >= 30
