@@ -6,7 +6,7 @@ summary file. Lockstep keeps the episode deterministic and independent of machin
 """
 import json
 
-from paip_bringup.episode import ControllerActivity
+from paip_bringup.episode import ControllerActivity, controller_samples
 from paip_bringup.recording import read_bag
 from paip_msgs.msg import EpisodeStatus, PlannerStats
 import pytest
@@ -47,14 +47,8 @@ def assert_controller_activity_matches_the_bag(summary: dict, bag) -> None:
     the episode ends; replayed over the episode's last sim_time_s, they must give the summary's
     times within a diagnostics period or two (where the window's edges fall).
     """
-    samples = []
-    for _, _, array in read_bag(bag, {'/diagnostics'}):
-        stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
-        for status in array.status:
-            if status.name == 'impedance_controller':
-                values = {kv.key: kv.value for kv in status.values}
-                samples.append((stamp_s, status.message,
-                                float(values.get('body_guard_force_n', 0.0))))
+    samples = [sample for _, _, array in read_bag(bag, {'/diagnostics'})
+               for sample in controller_samples(array)]
     assert samples, 'the controller published no diagnostics'
     start_s = samples[-1][0] - summary['sim_time_s']
     replayed = ControllerActivity()

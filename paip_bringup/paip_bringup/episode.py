@@ -104,6 +104,25 @@ class ControllerActivity:
             self.backoff_s += dt
 
 
+def controller_samples(array) -> list[tuple[float, str, float]]:
+    """(stamp_s, state, body_guard_force_n) of each controller status in a DiagnosticArray.
+
+    A value that does not parse counts as no repulsion: diagnostics are text.
+    """
+    stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
+    samples = []
+    for status in array.status:
+        if status.name != CONTROLLER_DIAGNOSTICS:
+            continue
+        values = {kv.key: kv.value for kv in status.values}
+        try:
+            guard_force_n = float(values.get('body_guard_force_n', 0.0))
+        except ValueError:
+            guard_force_n = 0.0
+        samples.append((stamp_s, status.message, guard_force_n))
+    return samples
+
+
 class TargetSequencer:
     """Hands out the task targets one at a time, skipping those already reached or given up."""
 

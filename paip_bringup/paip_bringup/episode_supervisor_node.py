@@ -20,8 +20,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
-from paip_bringup.episode import (CONTROLLER_DIAGNOSTICS, ControllerActivity, EpisodeSummary,
-                                  ObjectReport, TargetSequencer)
+from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
+                                  TargetSequencer, controller_samples)
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.message_text import message_class
@@ -117,16 +117,8 @@ class EpisodeSupervisor(Node):
             self._on_diagnostics(deserialize_message(cdr, DiagnosticArray))
 
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
-        stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
-        for status in array.status:
-            if status.name != CONTROLLER_DIAGNOSTICS:
-                continue
-            values = {kv.key: kv.value for kv in status.values}
-            try:
-                guard_force_n = float(values.get('body_guard_force_n', 0.0))
-            except ValueError:
-                guard_force_n = 0.0
-            self.controller_activity.add(stamp_s, status.message, guard_force_n)
+        for sample in controller_samples(array):
+            self.controller_activity.add(*sample)
 
     def _on_episode(self, status: EpisodeStatus) -> None:
         if self.episode is None or status.episode != self.episode.episode:

@@ -6,8 +6,10 @@ from PIL import Image
 import pytest
 from rclpy.serialization import serialize_message
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
 from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
-                                  TargetSequencer)
+                                  TargetSequencer, controller_samples)
 from paip_bringup.graph import BASELINE_PLANNER, PAIP_PLANNER, graph_nodes
 from paip_bringup.picture import load_trace, save_animation, save_picture
 from paip_bringup.recording import BagRecorder, read_bag
@@ -54,6 +56,18 @@ def test_controller_activity_counts_sim_time_in_each_behaviour():
     assert activity.body_guard_s == pytest.approx(0.3)
     assert activity.body_guard_max_force_n == 9.0
     assert activity.backoff_s == pytest.approx(0.2)
+
+
+def test_controller_samples_read_only_the_controller_and_survive_bad_text():
+    array = DiagnosticArray(status=[
+        DiagnosticStatus(name='impedance_controller', message='BACKOFF',
+                         values=[KeyValue(key='body_guard_force_n', value='4.5')]),
+        DiagnosticStatus(name='sim_bridge', message='OK',
+                         values=[KeyValue(key='body_guard_force_n', value='99')]),
+        DiagnosticStatus(name='impedance_controller', message='TRACK',
+                         values=[KeyValue(key='body_guard_force_n', value='n/a')])])
+    array.header.stamp.sec, array.header.stamp.nanosec = 12, 500_000_000
+    assert controller_samples(array) == [(12.5, 'BACKOFF', 4.5), (12.5, 'TRACK', 0.0)]
 
 
 def test_summary_says_what_the_controller_did():
