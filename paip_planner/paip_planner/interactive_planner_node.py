@@ -26,7 +26,7 @@ from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHA
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path
-from paip_planner.push_direction import PushGeometry
+from paip_planner.push_direction import OccupancyView, PushGeometry
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
@@ -120,6 +120,7 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.nogo = NoGoMarks(self.p.nogo_radius_m / self.frame.resolution_m)
         self._nogo_task: np.ndarray | None = None
         self.grid: np.ndarray | None = None
+        self.occupied: np.ndarray | None = None   # cost map cells above 0 (push re-aiming)
         self.planned_version = (-1, -1)            # (grid_version, no-go version) planned on
         self.last_path: np.ndarray | None = None   # cell coordinates
         self.reach: dict | None = None             # the active Reach goal, judged by the worker
@@ -138,8 +139,12 @@ class InteractivePlannerNode(PlannerNodeBase):
         return self.p.unknown_cost
 
     def _store_cost_map(self, msg: OccupancyGrid, cost: np.ndarray) -> None:
+        # what the map holds, without the arm reach layer: objects may be pushed where the arm
+        # cannot go (only push re-aiming reads it)
+        occupied = (np.asarray(msg.data, dtype=np.int16).reshape(cost.shape) > 0
+                    if self.intention.staging is not None else None)
         with self.lock:
-            self.grid, self.grid_stamp = cost, msg.header.stamp
+            self.grid, self.grid_stamp, self.occupied = cost, msg.header.stamp, occupied
             self.grid_version += 1
         self.wake.set()  # a new map is planned on at once, not at the next tick
 
@@ -182,7 +187,8 @@ class InteractivePlannerNode(PlannerNodeBase):
         """Replan on a tick (or a new map) once map, end effector and goal are known."""
         with self.lock:
             grid, grid_version, grid_stamp = self.grid, self.grid_version, self.grid_stamp
-            ee, task, objects = self.ee_xy, self.task_target, self.objects
+            ee, task, objects, occupied = self.ee_xy, self.task_target, self.objects, \
+                self.occupied
         if woke and grid is not None and ee is not None and task is not None:
             if self._nogo_task is None or not np.array_equal(self._nogo_task, task):
                 self._nogo_task = task.copy()   # marks belong to one task target
@@ -190,7 +196,7 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self.progress.reset()
             t0 = time.perf_counter()
             now_s = self.get_clock().now().nanoseconds * 1e-9
-            intent = self._intent(ee, task, objects, now_s)
+            intent = self._intent(ee, task, objects, now_s, occupied)
             version = (grid_version, self.nogo.version, intent.avoid is not None,
                        self.intention.staging_version)
             if version != self.planned_version or self.planner.cost is None:
@@ -199,7 +205,8 @@ class InteractivePlannerNode(PlannerNodeBase):
             self._replan(intent, ee, task, grid_stamp, now_s, t0)
         self._update_reach()
 
-    def _intent(self, ee: np.ndarray, task: np.ndarray, objects, now_s: float) -> Intent:
+    def _intent(self, ee: np.ndarray, task: np.ndarray, objects, now_s: float,
+                occupied: np.ndarray | None) -> Intent:
         """The motion intent of this cycle; staging points must be reachable on the last map."""
         world_path = (self.frame.to_world(self.last_path) if self.last_path is not None
                       else np.zeros((0, 2)))
@@ -209,7 +216,9 @@ class InteractivePlannerNode(PlannerNodeBase):
             return (self.planner.cost is not None
                     and self.planner.reachable(self._nearest_traversable(start),
                                                self.frame.to_cells(xy)))
-        return self.intention.update(task, world_path, objects, ee, now_s, staging_ok)
+        view = (OccupancyView(occupied, self.frame.origin, self.frame.resolution_m)
+                if occupied is not None else None)
+        return self.intention.update(task, world_path, objects, ee, now_s, staging_ok, view)
 
     def _planning_grid(self, grid: np.ndarray, intent: Intent) -> np.ndarray:
         """The planner's copy of the map: no-go marks, and the object to go round while staging."""

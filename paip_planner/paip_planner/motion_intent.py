@@ -42,8 +42,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
-from paip_planner.push_direction import (PushGeometry, PushPlan, choose_push, clear_shift,
-                                         rear_extent)
+from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, choose_push,
+                                         clear_shift, rear_extent)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -82,6 +82,7 @@ class StagingContext:
     ee_xy: np.ndarray | None
     now_s: float | None
     staging_ok: object   # callable(xy) -> bool, or None
+    view: OccupancyView | None = None   # the cost map, for the room beyond an object
 
 
 @dataclass
@@ -135,12 +136,15 @@ class MotionIntention:
 
     def update(self, task_target: np.ndarray, path: np.ndarray,
                objects: list[PoolObject], ee_xy: np.ndarray | None = None,
-               now_s: float | None = None, staging_ok=None) -> Intent:
+               now_s: float | None = None, staging_ok=None,
+               view: OccupancyView | None = None) -> Intent:
         """The intent for this cycle; ``path`` is the current plan in world xy (may be empty).
 
         ``now_s`` (the node clock, sim time) drives perception_timeout_s; without it no
         perception times out. ``staging_ok(xy) -> bool`` says whether the planner can reach a
         staging point; without it (or without a StagingConfig) every push goes the natural way.
+        ``view``: the cost map, so that the room beyond an object counts what the pool has not
+        sensed (push_direction.OccupancyView).
         """
         task_target = np.asarray(task_target, dtype=float)
         for obj in objects:
@@ -154,7 +158,7 @@ class MotionIntention:
         if focus is not None and now_s is not None and self._focus_since_s is not None \
                 and now_s - self._focus_since_s > self.perception_timeout_s:
             self._timed_out.add(focus.id)
-        staged = StagingContext(objects, ee_xy, now_s, staging_ok)
+        staged = StagingContext(objects, ee_xy, now_s, staging_ok, view)
         if focus is not None and not self.settled(focus):
             return self._through_staging(
                 Intent(PERCEPTION, focus.centroid.copy(), focus.id,
@@ -276,7 +280,7 @@ class MotionIntention:
                                    cfg.geometry, cfg.max_push_m)
             natural = task_target - ctx.ee_xy
         plan = choose_push(obj.id, obj.footprint, obj.centroid, natural, needed, obstacles,
-                           cfg.geometry, ctx.staging_ok, cfg.max_push_m)
+                           cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view)
         if plan is None:
             return
         if purpose == 'clear':

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from paip_planner.polygons import points_in_polygon, polyline_polygon_distance
+from paip_planner.polygons import cells_inside, points_in_polygon, polyline_polygon_distance
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,68 @@ class PushPlan:
     room_m: float               # free translation along direction before a wall or an object
     natural_room_m: float       # the same for the direction the arm would have pushed in
     push_end: np.ndarray | None = None   # where the wrist stops pushing (None: the intent's)
+
+
+@dataclass(frozen=True)
+class OccupancyView:
+    """The operational cost map as the push chooser reads it: which cells hold anything.
+
+    Why the map as well as the pool: the pool's footprint of an object is the hull of what the
+    skin has sensed, often only its front face (E4 objects_3 seed 5: a sliver 2.2 cm deep of a
+    box 8.9 cm deep, when its push was chosen), while the cost map, completed by GridTopoNet,
+    already showed the box reaching the back wall.
+    """
+
+    occupied: np.ndarray       # bool (rows = y): cost above 0
+    origin: np.ndarray         # world xy of the grid's corner, m
+    resolution_m: float
+
+    def object_cells(self, footprint: np.ndarray, max_steps: int = 200) -> np.ndarray:
+        """The footprint's cells and the occupied cells connected to them (4-neighbours).
+
+        A neighbour touching the object on the map joins it: the two are then pushed as one,
+        which is what a push against touching objects does.
+        """
+        cells = cells_inside((footprint - self.origin) / self.resolution_m, self.occupied.shape)
+        grown = cells | (_dilated(cells) & self.occupied)
+        for _ in range(max_steps):
+            nxt = grown | (_dilated(grown) & self.occupied)
+            if np.array_equal(nxt, grown):
+                break
+            grown = nxt
+        return grown
+
+
+def _dilated(mask: np.ndarray) -> np.ndarray:
+    """Mask grown by one cell in the four grid directions."""
+    out = mask.copy()
+    out[1:, :] |= mask[:-1, :]
+    out[:-1, :] |= mask[1:, :]
+    out[:, 1:] |= mask[:, :-1]
+    out[:, :-1] |= mask[:, 1:]
+    return out
+
+
+def room_on_map(view: OccupancyView, own: np.ndarray, direction: np.ndarray, step_m: float,
+                cap_m: float) -> float:
+    """How far the cells ``own`` translate along direction, sampled every step_m.
+
+    The translation stops at the map's edge (the cabinet's walls) or at an occupied cell that
+    is not theirs.
+    """
+    rows, cols = np.nonzero(own)
+    if len(rows) == 0:
+        return float(cap_m)
+    centres = view.origin + (np.stack([cols, rows], axis=1) + 0.5) * view.resolution_m
+    others = view.occupied & ~own
+    h, w = own.shape
+    for shift in np.arange(step_m, cap_m + 1e-9, step_m):
+        moved = np.floor((centres + shift * direction - view.origin)
+                         / view.resolution_m).astype(int)
+        if (moved.min() < 0 or moved[:, 0].max() >= w or moved[:, 1].max() >= h
+                or others[moved[:, 1], moved[:, 0]].any()):
+            return float(shift - step_m)
+    return float(cap_m)
 
 
 def boundary_points(polygon: np.ndarray, step_m: float) -> np.ndarray:
@@ -105,29 +167,38 @@ def unit(vector: np.ndarray) -> np.ndarray | None:
 
 def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                 natural: np.ndarray, needed, obstacles: list[np.ndarray],
-                geometry: PushGeometry, staging_ok, cap_m: float = 0.15) -> PushPlan | None:
+                geometry: PushGeometry, staging_ok, cap_m: float = 0.15,
+                view: OccupancyView | None = None) -> PushPlan | None:
     """A push with more room than the natural one, or None to push the natural way.
 
     ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
     the arm would push in. ``needed(direction) -> float``: the translation the push needs (m,
     inf: none is enough). ``staging_ok(xy) -> bool``: whether the planner can reach a staging
-    point. Only a direction whose room covers its need is taken (the one turning least away
-    from the natural one): going round an object for a push that still jams buys nothing and
-    costs the detour (measured: E3 objects_6 seed 0 went round for 1.0 cm of room instead of
-    0.5 cm, and took 30.5 s instead of 23.2 s). And only when the natural way is walled in (a
-    wall or a neighbour within the push it needs): a natural way with cap_m of room is kept
-    even when no push within cap_m clears the target along it (a target behind the object):
-    the arm, pushing on, slides the object aside along its round or slanted face. In 6 of the
-    8 E3 episodes where re-aiming acted the natural way had all of its 15.5 cm of room: two
-    took 14 and 30 s longer, one success became a time-out, three failed either way
+    point. ``view``: the cost map; room is then the smaller of the pool's and the map's
+    (OccupancyView says why). Only a direction whose room covers its need is taken (the one
+    turning least away from the natural one): going round an object for a push that still jams
+    buys nothing and costs the detour (measured: E3 objects_6 seed 0 went round for 1.0 cm of
+    room instead of 0.5 cm, and took 30.5 s instead of 23.2 s). And only when the natural way
+    is walled in (a wall or a neighbour within the push it needs): a natural way with cap_m of
+    room is kept even when no push within cap_m clears the target along it (a target behind the
+    object): the arm, pushing on, slides the object aside along its round or slanted face. In 6
+    of the 8 E3 episodes where re-aiming acted the natural way had all of its 15.5 cm of room:
+    two took 14 and 30 s longer, one success became a time-out, three failed either way
     (docs/results/e3_push_staging_seeds0-5 against e3_guard_seeds0-5).
     """
     natural = unit(natural)
     if natural is None or len(footprint) < 3:
         return None
+    own = view.object_cells(footprint) if view is not None else None
+
+    def room(direction: np.ndarray, cap: float) -> float:
+        """The pool's room, and with a map the map's too: the smaller."""
+        pooled = room_along(footprint, direction, obstacles, geometry, cap)
+        if view is None:
+            return pooled
+        return min(pooled, room_on_map(view, own, direction, geometry.step_m, cap))
     natural_need = needed(natural)
-    natural_room = room_along(footprint, natural, obstacles, geometry,
-                              min(natural_need, cap_m) + geometry.step_m)
+    natural_room = room(natural, min(natural_need, cap_m) + geometry.step_m)
     if natural_room >= min(natural_need, cap_m):
         return None
     best: tuple[float, PushPlan] | None = None
@@ -140,9 +211,9 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                                          + geometry.clearance_m)
         if not staging_ok(staging):
             continue
-        room = room_along(footprint, direction, obstacles, geometry, need + geometry.step_m)
+        free = room(direction, need + geometry.step_m)
         turn = float(direction @ natural)
-        if room >= need and (best is None or turn > best[0]):
-            best = (turn, PushPlan(object_id, footprint, direction, staging, room,
+        if free >= need and (best is None or turn > best[0]):
+            best = (turn, PushPlan(object_id, footprint, direction, staging, free,
                                    natural_room))
     return None if best is None else best[1]

@@ -4,7 +4,8 @@ import pytest
 
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, MotionIntention,
                                         PoolObject, StagingConfig)
-from paip_planner.push_direction import PushGeometry, choose_push, room_along
+from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push, room_along,
+                                         room_on_map)
 
 LO, HI = np.array([0.30, 0.05]), np.array([0.85, 0.60])
 GEOMETRY = PushGeometry(LO, HI)
@@ -167,3 +168,38 @@ def test_no_detour_for_a_push_that_would_jam_anyway():
     walls = [box(0.62, 0.565), box(0.48, 0.565), box(0.55, 0.485, half=0.04)]
     assert choose_push(1, host, np.array([0.55, 0.565]), np.array([0.0, 1.0]), need(0.04),
                        walls, GEOMETRY, always) is None
+
+
+def sliver_and_map():
+    """A box 0.50..0.60 wide, y 0.50..0.59 (1 cm off the back wall); the pool has sensed only
+    its front face (y 0.50..0.52), the cost map (5 mm cells) the whole box."""
+    res = 0.005
+    occupied = np.zeros((110, 110), dtype=bool)          # 0.30..0.85 x 0.05..0.60
+    cols = slice(int((0.50 - 0.30) / res), int((0.60 - 0.30) / res))
+    rows = slice(int((0.50 - 0.05) / res), int((0.59 - 0.05) / res))
+    occupied[rows, cols] = True
+    view = OccupancyView(occupied, LO.copy(), res)
+    sliver = np.array([[0.50, 0.50], [0.60, 0.50], [0.60, 0.52], [0.50, 0.52]])
+    return view, sliver
+
+
+def test_the_map_shows_the_depth_the_pool_has_not_sensed():
+    view, sliver = sliver_and_map()
+    own = view.object_cells(sliver)
+    assert own.sum() == view.occupied.sum()                # the whole box joins its front face
+    back = np.array([0.0, 1.0])
+    assert room_along(sliver, back, [], GEOMETRY, 0.2) == pytest.approx(0.08, abs=0.006)
+    assert room_on_map(view, own, back, GEOMETRY.step_m, 0.2) == pytest.approx(0.01, abs=0.006)
+    assert room_on_map(view, own, np.array([-1.0, 0.0]), GEOMETRY.step_m, 0.3) == \
+        pytest.approx(0.20, abs=0.006)                      # to the left wall at x 0.30
+
+
+def test_a_push_into_the_unsensed_depth_is_re_aimed_with_the_map_only():
+    view, sliver = sliver_and_map()
+    through = np.array([0.55, 0.51])
+    assert choose_push(1, sliver, through, np.array([0.0, 1.0]), need(0.05), [], GEOMETRY,
+                       always) is None                      # the pool alone sees 8 cm of room
+    plan = choose_push(1, sliver, through, np.array([0.0, 1.0]), need(0.05), [], GEOMETRY,
+                       always, view=view)
+    assert plan is not None and plan.natural_room_m < 0.02 and plan.room_m >= 0.05
+    assert abs(plan.direction[1]) < 0.9                    # sideways, along the wall
