@@ -25,13 +25,15 @@ from collections import defaultdict
 PAPER_MARGINS_PTS = {('e4', 'objects', 'simulation'): 74.5, ('e4', 'objects', 'model'): 87.4}
 
 
-def load_episodes(paths: list[pathlib.Path]) -> tuple[list[dict], int]:
-    """Every episode line of the files; a later file's line replaces an earlier one's.
+EPISODE_KEY = ('experiment', 'condition', 'planner', 'seed')
 
-    Returns the lines and how many were replaced (the same condition, planner and seed twice).
+
+def episode_lines(paths: list[pathlib.Path], key_fields: tuple[str, ...] = EPISODE_KEY):
+    """Every episode line of the files (or of the ``episodes.jsonl`` in folders), in order.
+
+    Yields (key, line), key the line's key_fields; a line without them or without ``success``
+    raises ValueError naming the file and line.
     """
-    by_key: dict[tuple, dict] = {}
-    replaced = 0
     for path in paths:
         file = path / 'episodes.jsonl' if path.is_dir() else path
         for number, text in enumerate(file.read_text().splitlines(), start=1):
@@ -39,12 +41,23 @@ def load_episodes(paths: list[pathlib.Path]) -> tuple[list[dict], int]:
                 continue
             try:
                 line = json.loads(text)
-                key = (line['experiment'], line['condition'], line['planner'], line['seed'])
+                key = tuple(line[name] for name in key_fields)
                 bool(line['success'])
             except (json.JSONDecodeError, KeyError, TypeError) as error:
                 raise ValueError(f'{file}:{number}: not an episode line ({error})') from None
-            replaced += key in by_key
-            by_key[key] = line
+            yield key, line
+
+
+def load_episodes(paths: list[pathlib.Path]) -> tuple[list[dict], int]:
+    """Every episode line of the files; a later file's line replaces an earlier one's.
+
+    Returns the lines and how many were replaced (the same condition, planner and seed twice).
+    """
+    by_key: dict[tuple, dict] = {}
+    replaced = 0
+    for key, line in episode_lines(paths):
+        replaced += key in by_key
+        by_key[key] = line
     return list(by_key.values()), replaced
 
 

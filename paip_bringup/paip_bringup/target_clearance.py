@@ -17,13 +17,13 @@ class, and a user comparing planners should know how many of their cabinets belo
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import sys
 from collections import defaultdict
 
 import numpy as np
 
+from paip_bringup.compare import episode_lines
 from paip_bringup.experiments import conditions
 from paip_planner.polygons import polyline_polygon_distance
 from paip_planner.push_direction import PushGeometry, clear_shift, room_along
@@ -62,15 +62,11 @@ def cabinet_class(scenario: Scenario, wrist_radius_m: float) -> str:
 
 
 def load_outcomes(paths: list[pathlib.Path], planner: str) -> dict[tuple[str, int], list[bool]]:
-    """(condition, seed) -> successes of the planner's episodes, over every file given."""
+    """(condition, seed) -> successes of the planner's episodes, every run of every file kept."""
     outcomes: dict[tuple[str, int], list[bool]] = defaultdict(list)
-    for path in paths:
-        file = path / 'episodes.jsonl' if path.is_dir() else path
-        for text in file.read_text().splitlines():
-            if text.strip():
-                line = json.loads(text)
-                if line['planner'] == planner:
-                    outcomes[(line['condition'], line['seed'])].append(bool(line['success']))
+    for (condition, who, seed), line in episode_lines(paths, ('condition', 'planner', 'seed')):
+        if who == planner:
+            outcomes[(condition, seed)].append(bool(line['success']))
     return outcomes
 
 
@@ -118,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error('--episodes must be >= 1 and --wrist-radius-m in (0, 0.5)')
     try:
         outcomes = load_outcomes(args.results, args.planner)
-    except (OSError, ValueError, KeyError) as error:
+    except (OSError, ValueError) as error:
         print(f'paip target-clearance: {error}', file=sys.stderr)
         return 2
     sys.stdout.write(report(args.experiment, range(args.seed, args.seed + args.episodes),
