@@ -6,7 +6,7 @@ summary file. Lockstep keeps the episode deterministic and independent of machin
 """
 import json
 
-from paip_bringup.episode import ControllerActivity, controller_samples
+from paip_bringup.episode import ControllerActivity, controller_samples, perception_counts
 from paip_bringup.recording import read_bag
 from paip_msgs.msg import EpisodeStatus, PlannerStats
 import pytest
@@ -38,6 +38,22 @@ def test_a_short_episode_reaches_its_target_without_catastrophe(ros_graph, tmp_p
     assert any(m.exact for m in stats.messages)
     assert (out / 'bag' / 'metadata.yaml').exists()
     assert_controller_activity_matches_the_bag(summary, out / 'bag')
+    assert_skin_frames_match_the_bag(summary, out / 'bag')
+
+
+def assert_skin_frames_match_the_bag(summary: dict, bag) -> None:
+    """Perception got the skin frames, and the summary's counts are its own /diagnostics.
+
+    The bridge sends 120 skin frames per sim second; the summary counts from perception's
+    first report inside the episode, so it lies within a report or two of the sim time's
+    worth, and it can hold no more missed frames than perception reported in all.
+    """
+    counts = [c for _, _, array in read_bag(bag, {'/diagnostics'})
+              for c in perception_counts(array)]
+    assert counts, 'perception published no diagnostics'
+    sent = summary['tactile_frames'] + summary['tactile_frames_missed']
+    assert 120.0 * (summary['sim_time_s'] - 2.5) <= sent <= 120.0 * summary['sim_time_s'] + 1
+    assert summary['tactile_frames_missed'] <= counts[-1][1]
 
 
 def assert_controller_activity_matches_the_bag(summary: dict, bag) -> None:

@@ -39,6 +39,8 @@ class EpisodeSummary:
     body_guard_s: float = 0.0            # sim time the body guard pushed the arm off the cabinet
     body_guard_max_force_n: float = 0.0  # its largest repulsion, N
     backoff_s: float = 0.0               # sim time the controller backed off a contact
+    tactile_frames: int = 0              # skin frames perception took in during the episode
+    tactile_frames_missed: int = 0       # ... and those its stamps show it never got
     objects: list[ObjectReport] = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -49,6 +51,7 @@ class EpisodeSummary:
         """The lines the demo prints: what happened, in words."""
         touched = [o for o in self.objects if o.samples > 0]
         inoperable = [o for o in touched if not o.operable]
+        missed_pct = 100.0 * missed_fraction(self.tactile_frames, self.tactile_frames_missed)
         lines = [
             f'outcome: {self.outcome} (success={self.success}, catastrophic={self.catastrophic}'
             f'{", events: " + ", ".join(self.events) if self.events else ""})',
@@ -60,6 +63,8 @@ class EpisodeSummary:
             f'largest contact force: {self.max_contact_force_n:.1f} N',
             f'controller: body guard active {self.body_guard_s:.1f} s (largest repulsion '
             f'{self.body_guard_max_force_n:.1f} N), backing off a contact {self.backoff_s:.1f} s',
+            f'perception: {self.tactile_frames} skin frames, {self.tactile_frames_missed} '
+            f'missed ({missed_pct:.1f} %)',
         ]
         for o in touched:
             k, c, f = o.theta
@@ -102,6 +107,49 @@ class ControllerActivity:
             self.body_guard_max_force_n = max(self.body_guard_max_force_n, body_guard_force_n)
         if state == BACKOFF_STATE:
             self.backoff_s += dt
+
+
+PERCEPTION_DIAGNOSTICS = 'tactile_estimator'
+
+
+def missed_fraction(frames: int, missed: int) -> float:
+    """Share of a stream's frames that never reached the node (0 when nothing was sent)."""
+    return missed / (frames + missed) if frames + missed > 0 else 0.0
+
+
+@dataclass
+class SkinFrameCount:
+    """Skin frames perception took in and missed over the episode, from its /diagnostics.
+
+    Its counters run from the node's start; the first report inside the episode is the zero,
+    so start-up (no contact yet) does not count, at the cost of up to one diagnostics period
+    (1 s by default) at the episode's start.
+    """
+
+    frames: int = 0
+    missed: int = 0
+    _zero: tuple[int, int] | None = None
+
+    def add(self, frames: int, missed: int) -> None:
+        """One report of perception's cumulative counters."""
+        if self._zero is None or frames < self._zero[0]:      # first, or the node restarted
+            self._zero = (frames, missed)
+        self.frames = frames - self._zero[0]
+        self.missed = missed - self._zero[1]
+
+
+def perception_counts(array) -> list[tuple[int, int]]:
+    """(tactile_frames, tactile_frames_missed) of each perception status in a DiagnosticArray."""
+    counts = []
+    for status in array.status:
+        if status.name != PERCEPTION_DIAGNOSTICS:
+            continue
+        values = {kv.key: kv.value for kv in status.values}
+        try:
+            counts.append((int(values['tactile_frames']), int(values['tactile_frames_missed'])))
+        except (KeyError, ValueError):
+            continue
+    return counts
 
 
 def controller_samples(array) -> list[tuple[float, str, float]]:

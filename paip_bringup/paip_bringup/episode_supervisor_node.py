@@ -21,7 +21,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
-                                  TargetSequencer, controller_samples)
+                                  SkinFrameCount, TargetSequencer, controller_samples,
+                                  perception_counts)
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.message_text import message_class
@@ -84,6 +85,7 @@ class EpisodeSupervisor(Node):
         self.last_objects_cdr: bytes | None = None
         self.stats_count = 0
         self.controller_activity = ControllerActivity()
+        self.skin_frames = SkinFrameCount()
         self.start_sim_s: float | None = None
         self.start_wall = time.monotonic()
         self.goal_handle = None
@@ -119,6 +121,8 @@ class EpisodeSupervisor(Node):
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
         for sample in controller_samples(array):
             self.controller_activity.add(*sample)
+        for counts in perception_counts(array):
+            self.skin_frames.add(*counts)
 
     def _on_episode(self, status: EpisodeStatus) -> None:
         if self.episode is None or status.episode != self.episode.episode:
@@ -223,6 +227,8 @@ class EpisodeSupervisor(Node):
             body_guard_s=self.controller_activity.body_guard_s,
             body_guard_max_force_n=self.controller_activity.body_guard_max_force_n,
             backoff_s=self.controller_activity.backoff_s,
+            tactile_frames=self.skin_frames.frames,
+            tactile_frames_missed=self.skin_frames.missed,
             objects=self._object_reports())
 
     def _object_reports(self) -> list[ObjectReport]:

@@ -9,7 +9,8 @@ from rclpy.serialization import serialize_message
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
-                                  TargetSequencer, controller_samples)
+                                  SkinFrameCount, TargetSequencer, controller_samples,
+                                  perception_counts)
 from paip_bringup.graph import BASELINE_PLANNER, PAIP_PLANNER, graph_nodes
 from paip_bringup.picture import load_trace, save_animation, save_picture
 from paip_bringup.recording import BagRecorder, read_bag
@@ -70,11 +71,35 @@ def test_controller_samples_read_only_the_controller_and_survive_bad_text():
     assert controller_samples(array) == [(12.5, 'BACKOFF', 4.5), (12.5, 'TRACK', 0.0)]
 
 
+def test_skin_frame_count_starts_at_the_first_report_of_the_episode():
+    count = SkinFrameCount()
+    count.add(1200, 4)        # start-up: the zero
+    count.add(1320, 4)
+    count.add(1440, 10)
+    assert (count.frames, count.missed) == (240, 6)
+    count.add(50, 1)          # perception restarted: a new zero
+    count.add(170, 1)
+    assert (count.frames, count.missed) == (120, 0)
+
+
+def test_perception_counts_read_only_perception_and_skip_bad_text():
+    def status(name, frames, missed):
+        return DiagnosticStatus(name=name, values=[
+            KeyValue(key='tactile_frames', value=frames),
+            KeyValue(key='tactile_frames_missed', value=missed)])
+    array = DiagnosticArray(status=[status('tactile_estimator', '900', '12'),
+                                    status('impedance_controller', '5', '5'),
+                                    status('tactile_estimator', 'many', '1')])
+    assert perception_counts(array) == [(900, 12)]
+
+
 def test_summary_says_what_the_controller_did():
     text = EpisodeSummary(body_guard_s=1.25, body_guard_max_force_n=6.0, backoff_s=0.5,
                           targets_reached=[False]).describe()
     assert 'body guard active 1.2 s (largest repulsion 6.0 N)' in text
     assert 'backing off a contact 0.5 s' in text
+    text = EpisodeSummary(tactile_frames=950, tactile_frames_missed=50).describe()
+    assert 'perception: 950 skin frames, 50 missed (5.0 %)' in text
 
 
 def test_the_loop_swaps_only_the_planner():

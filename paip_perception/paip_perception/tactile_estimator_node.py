@@ -5,13 +5,17 @@ Subscribes the bridge's /paip/tactile, /paip/proximity and /paip/ee_odom, checks
 grid (/paip/observed_grid), both reliable + transient local depth 1 so late joiners get the
 latest state, at publish_rate_hz. /joint_states is not needed: the EE twist the bridge
 publishes is J(q) q_dot already (see interaction.py). Service /paip/memory_pool/reset empties
-the pool and the grid.
+the pool and the grid. /diagnostics (status `tactile_estimator`, diagnostics_rate_hz on the
+node's clock) counts each input stream's frames, the frames its stamps show missing (a node
+that falls behind loses the oldest frames of its queues silently), the frames dropped by the
+checks, and the pool's objects by state.
 """
 from __future__ import annotations
 
 from collections import Counter
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Point32, Polygon, Pose
 from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import JointState
@@ -27,7 +31,7 @@ from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
 from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
 from paip_perception.interaction import InteractionConfig
-from paip_perception.memory_pool import PoolConfig
+from paip_perception.memory_pool import ESTIMATING, MODELLED, UNMODELLED, PoolConfig
 from paip_perception.perception_core import ObjectView, PerceptionCore
 from paip_perception.workspace import Workspace
 
@@ -110,7 +114,15 @@ PARAMS = [
               'A stamp this far back is a sim restart: the pool is cleared, s.', 0.0, 1e6),
     ParamSpec('warn_throttle_s', 2.0, 'Minimum period of repeated input warnings, s.',
               0.0, 3600.0),
+    ParamSpec('input_queue_depth', 10,
+              'Subscription queue depth of every sensor input; a full queue loses its oldest'
+              ' frame, which /diagnostics counts as missed.', 1, 100000),
+    ParamSpec('diagnostics_rate_hz', 1.0, 'Rate of /diagnostics messages (node clock), Hz.',
+              0.01, 100.0),
 ]
+
+STREAMS = ('tactile', 'proximity', 'ee', 'joint_states')
+STATE_NAMES = {UNMODELLED: 'unmodelled', ESTIMATING: 'estimating', MODELLED: 'modelled'}
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -151,18 +163,21 @@ class TactileEstimatorNode(Node):
                               direction_mode=p.direction_mode, block_samples=p.block_samples,
                               velocity_window_samples=p.velocity_window_samples),
             unmodelled_prior_cost=p.unmodelled_prior_cost, kinematics=kinematics)
-        self.stamp_guards = {name: StampGuard(p.restart_jump_s)
-                             for name in ('tactile', 'proximity', 'ee', 'joint_states')}
+        self.stamp_guards = {name: StampGuard(p.restart_jump_s) for name in STREAMS}
         self.dropped: Counter = Counter()
         self.objects_pub = self.create_publisher(ObjectArray, '/paip/objects', LATCHED)
         self.grid_pub = self.create_publisher(OccupancyGrid, '/paip/observed_grid', LATCHED)
-        self.create_subscription(TactileArray, '/paip/tactile', self.on_tactile, 10)
-        self.create_subscription(ProximityArray, '/paip/proximity', self.on_proximity, 10)
-        self.create_subscription(Odometry, '/paip/ee_odom', self.on_odom, 10)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        depth = p.input_queue_depth
+        self.create_subscription(TactileArray, '/paip/tactile', self.on_tactile, depth)
+        self.create_subscription(ProximityArray, '/paip/proximity', self.on_proximity, depth)
+        self.create_subscription(Odometry, '/paip/ee_odom', self.on_odom, depth)
         if kinematics is not None:
-            self.create_subscription(JointState, '/joint_states', self.on_joint_state, 10)
+            self.create_subscription(JointState, '/joint_states', self.on_joint_state, depth)
         self.create_service(Trigger, '/paip/memory_pool/reset', self.on_reset)
         self.create_timer(1.0 / p.publish_rate_hz, self.publish)
+        self.create_timer(1.0 / p.diagnostics_rate_hz, self.publish_diagnostics)
+        self._missed_reported = 0
         self.get_logger().info(
             f'tactile_estimator: grid {self.workspace.width}x{self.workspace.height} at '
             f'{self.workspace.resolution_m:.4f} m, T_conf {p.trace_conf}, publishing at '
@@ -213,6 +228,8 @@ class TactileEstimatorNode(Node):
 
     def on_joint_state(self, msg: JointState) -> None:
         """Joint state for the contact velocities (velocity_source kinematics only)."""
+        if self._accept('joint_states', msg.header) is None:
+            return
         if not self.core.on_joint_state(list(msg.name), list(msg.position), list(msg.velocity)):
             self._warn('joint_states', Counter(unusable_joint_state=1))
 
@@ -267,6 +284,16 @@ class TactileEstimatorNode(Node):
         self.grid_pub.publish(grid_msg(self.core.grid_data(), self.workspace, stamp,
                                        self.p.frame_id))
 
+    def publish_diagnostics(self) -> None:
+        """Input health and pool size; WARN while skin frames go missing."""
+        missed = sum(guard.missed for guard in self.stamp_guards.values())
+        status = input_status(self.stamp_guards, self.dropped, self.core.views(),
+                              missed > self._missed_reported)
+        self._missed_reported = missed
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(array)
+
 
 def to_msg(view: ObjectView) -> InteractionObject:
     """One pool object as paip_msgs/InteractionObject."""
@@ -288,6 +315,25 @@ def to_msg(view: ObjectView) -> InteractionObject:
     msg.fixed = False
     msg.operational_cost = float(view.operational_cost)
     return msg
+
+
+def input_status(guards: dict[str, StampGuard], dropped: Counter, views: list[ObjectView],
+                 missing_now: bool) -> DiagnosticStatus:
+    """The `tactile_estimator` status: frames per stream, missed and dropped, objects by state."""
+    status = DiagnosticStatus(name='tactile_estimator', hardware_id='paip_eskin')
+    status.level = DiagnosticStatus.WARN if missing_now else DiagnosticStatus.OK
+    status.message = 'input frames missing' if missing_now else 'ok'
+    values = {}
+    for name, guard in guards.items():
+        values[f'{name}_frames'] = str(guard.accepted)
+        values[f'{name}_frames_missed'] = str(guard.missed)
+    values['frames_dropped'] = str(sum(dropped.values()))
+    values['objects'] = str(len(views))
+    for state, name in STATE_NAMES.items():
+        values[f'objects_{name}'] = str(sum(view.state == state for view in views))
+    values['objects_inoperable'] = str(sum(not view.operable for view in views))
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    return status
 
 
 def grid_msg(grid: np.ndarray, workspace: Workspace, stamp, frame_id: str) -> OccupancyGrid:

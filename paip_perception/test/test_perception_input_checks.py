@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
 from paip_perception.workspace import Workspace
@@ -50,6 +51,18 @@ def test_stamp_guard():
     assert g.check(4.9) == 'out_of_order'
     assert g.check(0.1) == 'time_reset' and g.check(0.2) == 'ok'
     assert g.check(math.nan) == 'bad_stamp'
+
+
+def test_stamp_guard_counts_frames_missing_between_stamps():
+    """A 120 Hz stream with frames 3, 4 and 7 lost: 3 missed of 10 sent."""
+    g = StampGuard(restart_jump_s=1.0)
+    for step in (0, 1, 2, 5, 6, 8, 9):
+        assert g.check(10.0 + step / 120.0) == 'ok'
+    assert (g.accepted, g.missed) == (7, 3)
+    assert g.period_s == pytest.approx(1.0 / 120.0)
+    assert g.check(10.0 + 9 / 120.0) == 'ok' and g.missed == 3       # a repeated stamp
+    assert g.check(0.0) == 'time_reset' and g.check(1 / 120.0) == 'ok'
+    assert (g.accepted, g.missed) == (10, 3)                         # a restart is no loss
 
 
 def test_tactile_checks():

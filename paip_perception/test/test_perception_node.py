@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
@@ -135,6 +136,42 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
     response = ros_graph.call_service(Trigger, '/paip/memory_pool/reset', Trigger.Request())
     assert response.success
     objects.wait_for(1, timeout=10.0, predicate=lambda m: len(m.objects) == 0)
+
+
+def estimator_values(array):
+    """The key/values of the `tactile_estimator` status, or None."""
+    for status in array.status:
+        if status.name == 'tactile_estimator':
+            return {kv.key: kv.value for kv in status.values}
+    return None
+
+
+def test_diagnostics_count_the_skin_frames_the_stamps_show_missing(ros_graph):
+    """60 skin frames at 120 Hz with 7 never sent: /diagnostics says 53 arrived, 7 missed.
+
+    The queue is deep enough here that the node itself loses nothing, so the count must be
+    exact; in the loop the same count shows frames the node's queues lost.
+    """
+    ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG,
+                               params={'input_queue_depth': 1000, 'diagnostics_rate_hz': 5.0})
+    diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
+    tact_pub = ros_graph.publisher(TactileArray, '/paip/tactile', 100)
+    ros_graph.wait_for_subscribers('/paip/tactile', timeout=20.0)
+    lost = {5, 6, 7, 20, 41, 42, 58}
+    for i in range(60):
+        if i not in lost:
+            tact_pub.publish(tactile(1.0 + i / 120.0, 0.2, None))
+            time.sleep(1.0 / 120.0)
+
+    def counted(array):
+        values = estimator_values(array)
+        return values is not None and values['tactile_frames'] == '53'
+    values = estimator_values(diagnostics.wait_for(1, timeout=20.0, predicate=counted)[-1])
+    assert values['tactile_frames_missed'] == '7'
+    assert values['proximity_frames'] == '0' and values['objects'] == '0'
+    warned = [s for a in diagnostics.messages for s in a.status
+              if s.name == 'tactile_estimator' and s.message == 'input frames missing']
+    assert warned, 'no WARN while frames went missing'
 
 
 @pytest.mark.parametrize('params', [{'grid_size': 3}, {'theta_max': [400.0, 400.0]},
