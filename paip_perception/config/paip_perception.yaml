@@ -42,5 +42,5 @@
     unmodelled_prior_cost: 0.5
     restart_jump_s: 1.0
     warn_throttle_s: 2.0
-    input_queue_depth: 10
+    input_queue_depth: 100
     diagnostics_rate_hz: 1.0

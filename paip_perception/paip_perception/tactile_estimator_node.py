@@ -114,7 +114,7 @@ PARAMS = [
               'A stamp this far back is a sim restart: the pool is cleared, s.', 0.0, 1e6),
     ParamSpec('warn_throttle_s', 2.0, 'Minimum period of repeated input warnings, s.',
               0.0, 3600.0),
-    ParamSpec('input_queue_depth', 10,
+    ParamSpec('input_queue_depth', 100,
               'Subscription queue depth of every sensor input; a full queue loses its oldest'
               ' frame, which /diagnostics counts as missed.', 1, 100000),
     ParamSpec('diagnostics_rate_hz', 1.0, 'Rate of /diagnostics messages (node clock), Hz.',

@@ -111,8 +111,8 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
             force = THETA[0] * dx + THETA[1] * v + THETA[2] + rng.normal(0.0, 0.2)
         odom_pub.publish(odom(t, y, v))
         tact_pub.publish(tactile(t, y, force))
-        # paced at the skin's own 240 Hz: the node's depth-10 queues hold 42 ms of it, and a
-        # faster feed lost frames when the CI machine stalled the node (one failure in CI)
+        # paced at the skin's own 240 Hz: with the node's queues at depth 10, a faster feed
+        # lost frames when the CI machine stalled the node (one failure in CI)
         time.sleep(1.0 / rate)
     try:
         msgs = objects.wait_for(1, timeout=20.0, predicate=modelled_ok)
