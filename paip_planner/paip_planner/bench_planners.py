@@ -209,9 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from tqdm import tqdm
 
-    from paip_planner.planning_core import ompl_modules
-    _, _, ou = ompl_modules()
-    ou.RNG.setSeed(args.seed + 1)  # OMPL's seed must be positive
+    from paip_planner.planning_core import seed_ompl
+    seed_ompl(args.seed)
     maps, queries = load_maps(args)
     combos = list(itertools.product(args.planner or PLANNERS, args.sampler or SAMPLER_NAMES))
     args.out.mkdir(parents=True, exist_ok=True)

@@ -25,7 +25,7 @@ from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHA
                                         MotionIntention, StagingConfig)
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
-from paip_planner.planning_core import Commitment, GridPlanner, choose_path
+from paip_planner.planning_core import Commitment, GridPlanner, choose_path, seed_ompl
 from paip_planner.push_direction import OccupancyView, PushGeometry
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
@@ -90,7 +90,8 @@ PARAMS = (
     ParamSpec('staging_timeout_s', 8.0,
               'Sim seconds to reach a staging point before pushing from where the arm is.',
               min=0.0, max=1e6),
-    ParamSpec('seed', 0, 'Seed of the planner optimiser.', min=0, max=2**31 - 1),
+    ParamSpec('seed', 0, "Seed of OMPL's sampling and of the planner optimiser.", min=0,
+              max=2**31 - 2),
 )
 
 
@@ -104,6 +105,7 @@ class InteractivePlannerNode(PlannerNodeBase):
     def __init__(self):
         super().__init__('interactive_planner', PARAMS)
         n = self.p.grid_size
+        seed_ompl(self.p.seed)
         self.planner = GridPlanner(range_cells=self.p.range_cells, cost_weight=self.p.cost_weight,
                                    free_first=self.p.free_first, expected_shape=(n, n),
                                    seed=self.p.seed,

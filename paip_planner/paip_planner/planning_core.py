@@ -45,6 +45,21 @@ def ompl_modules():
     return _OMPL
 
 
+def seed_ompl(seed: int) -> None:
+    """Seed OMPL's random numbers for every OMPL planner and sampler created after this call.
+
+    OMPL seeds each process from the clock, so without this the same map and query gave
+    another path in every run even where the solve ended well inside its time limit. OMPL logs
+    an error when a process seeds it a second time, but the later planners are still seeded,
+    so the message is muted.
+    """
+    _, _, ou = ompl_modules()
+    level = ou.getLogLevel()
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(seed) + 1)   # OMPL refuses 0
+    ou.setLogLevel(level)
+
+
 @dataclass
 class PlanResult:
     """Outcome of one query. ``success`` means exact: reaches the goal, touches no blocked cell."""

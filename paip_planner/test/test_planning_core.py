@@ -5,7 +5,7 @@ from hypothesis import given, settings, strategies as st
 
 from paip_planner import grid_geometry as gg
 from paip_planner.maps import generate_map_set
-from paip_planner.planning_core import GridPlanner, conservative_validity
+from paip_planner.planning_core import GridPlanner, conservative_validity, seed_ompl
 
 LIMIT_S = 0.5  # generous: these tests check answers, not speed (benchmarks do that)
 
@@ -111,6 +111,24 @@ def test_map_change_is_used():
     detour = planner.plan((2.5, 20.5), (37.5, 20.5), LIMIT_S)
     assert detour.success and len(detour.path) > 2
     assert gg.path_is_clear(grid, detour.path)
+
+
+def test_seeded_planners_repeat_their_paths():
+    """Two planners seeded alike give the same paths for the same queries (OMPL's sampling
+    included: unseeded, OMPL draws each planner's seed from the clock)."""
+    grid = np.zeros((100, 100))
+    grid[20:80, 45:55] = 1.0
+    grid[50:52, 45:55] = 0.0                      # a two-cell gap in a wall
+
+    def paths():
+        seed_ompl(7)
+        planner = GridPlanner(seed=7)
+        planner.set_map(grid)
+        return [planner.plan((10.0, 50.0), (90.0, 50.0), 1.0).path for _ in range(3)]
+    first, second = paths(), paths()
+    assert all(len(path) > 0 for path in first)
+    for a, b in zip(first, second):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_conservative_validity_keeps_a_band_in_a_one_cell_corridor():
