@@ -138,13 +138,17 @@ class SkinFrameCount:
         self.missed = missed - self._zero[1]
 
 
+def named_statuses(array, name: str):
+    """(status, its key/values as a dict) for each status of that name in a DiagnosticArray."""
+    for status in array.status:
+        if status.name == name:
+            yield status, {kv.key: kv.value for kv in status.values}
+
+
 def perception_counts(array) -> list[tuple[int, int]]:
     """(tactile_frames, tactile_frames_missed) of each perception status in a DiagnosticArray."""
     counts = []
-    for status in array.status:
-        if status.name != PERCEPTION_DIAGNOSTICS:
-            continue
-        values = {kv.key: kv.value for kv in status.values}
+    for _, values in named_statuses(array, PERCEPTION_DIAGNOSTICS):
         try:
             counts.append((int(values['tactile_frames']), int(values['tactile_frames_missed'])))
         except (KeyError, ValueError):
@@ -159,10 +163,7 @@ def controller_samples(array) -> list[tuple[float, str, float]]:
     """
     stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
     samples = []
-    for status in array.status:
-        if status.name != CONTROLLER_DIAGNOSTICS:
-            continue
-        values = {kv.key: kv.value for kv in status.values}
+    for status, values in named_statuses(array, CONTROLLER_DIAGNOSTICS):
         try:
             guard_force_n = float(values.get('body_guard_force_n', 0.0))
         except ValueError:
