@@ -59,6 +59,11 @@ RECORDED_TOPICS = (
     ('/joint_states', 'sensor_msgs/msg/JointState', False),
     ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', False),
 )
+# What the summary itself reads. Without a bag the supervisor subscribes to these alone: the
+# 240 Hz arm state and the 120 Hz skin cost it 40 % of a core in rclpy's executor (py-spy, two
+# E3 episodes side by side), CPU the rest of the loop lacked on this 2-core machine.
+SUMMARY_TOPICS = frozenset({'/paip/sim/episode', '/paip/objects', '/paip/planner/stats',
+                            '/diagnostics'})
 STATE_NAMES = {InteractionObject.UNMODELLED: 'unmodelled',
                InteractionObject.ESTIMATING: 'estimating',
                InteractionObject.MODELLED: 'modelled'}
@@ -94,6 +99,8 @@ class EpisodeSupervisor(Node):
         self.recorder = self._open_recorder()
         self.reach = ActionClient(self, Reach, '/paip/reach')
         for topic, type_name, latched in RECORDED_TOPICS:
+            if self.recorder is None and topic not in SUMMARY_TOPICS:
+                continue
             self.create_subscription(
                 message_class(type_name), topic,
                 lambda cdr, t=topic: self._on_raw(t, cdr), qos_for(latched), raw=True)
