@@ -9,6 +9,13 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
+from paip_msgs.msg import InteractionObject
+
+# The memory pool's object states by name, as summaries and diagnostics write them.
+STATE_NAMES = {InteractionObject.UNMODELLED: 'unmodelled',
+               InteractionObject.ESTIMATING: 'estimating',
+               InteractionObject.MODELLED: 'modelled'}
+
 
 @dataclass
 class ObjectReport:

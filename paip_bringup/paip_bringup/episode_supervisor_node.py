@@ -20,15 +20,15 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
-from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
-                                  SkinFrameCount, TargetSequencer, controller_samples,
-                                  perception_counts)
+from paip_bringup.episode import (STATE_NAMES, ControllerActivity, EpisodeSummary,
+                                  ObjectReport, SkinFrameCount, TargetSequencer,
+                                  controller_samples, perception_counts)
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.message_text import message_class
 from paip_bringup.recording import BagRecorder
 from paip_msgs.action import Reach
-from paip_msgs.msg import EpisodeStatus, InteractionObject, ObjectArray
+from paip_msgs.msg import EpisodeStatus, ObjectArray
 
 PARAMETERS = (
     ParamSpec('episode_budget_s', 120.0, 'Sim-time budget of the episode, s.', min=1.0,
@@ -64,9 +64,6 @@ RECORDED_TOPICS = (
 # E3 episodes side by side), CPU the rest of the loop lacked on this 2-core machine.
 SUMMARY_TOPICS = frozenset({'/paip/sim/episode', '/paip/objects', '/paip/planner/stats',
                             '/diagnostics'})
-STATE_NAMES = {InteractionObject.UNMODELLED: 'unmodelled',
-               InteractionObject.ESTIMATING: 'estimating',
-               InteractionObject.MODELLED: 'modelled'}
 
 
 def qos_for(transient_local: bool) -> QoSProfile:

@@ -23,6 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
+from paip_bringup.episode import STATE_NAMES
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_bringup.ros_messages import occupancy_grid_msg
@@ -31,7 +32,7 @@ from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
 from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
 from paip_perception.interaction import InteractionConfig
-from paip_perception.memory_pool import ESTIMATING, MODELLED, UNMODELLED, PoolConfig
+from paip_perception.memory_pool import PoolConfig
 from paip_perception.perception_core import ObjectView, PerceptionCore
 from paip_perception.workspace import Workspace
 
@@ -122,7 +123,6 @@ PARAMS = [
 ]
 
 STREAMS = ('tactile', 'proximity', 'ee', 'joint_states')
-STATE_NAMES = {UNMODELLED: 'unmodelled', ESTIMATING: 'estimating', MODELLED: 'modelled'}
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
