@@ -38,9 +38,12 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
     ros_graph.wait_for_subscribers('/joint_states', timeout=30.0)
     ros_graph.wait_for_publishers('/paip/effort_command', timeout=30.0)
 
-    # Again until answered; the repeats carry the same stamp, which the node refuses.
-    publish_until(ros_graph, pub, joint_state(1.0), lambda: bool(commands.messages))
-    first = commands.wait_for(1, timeout=15.0)[0]
+    # Fresh states until one is answered: the first answers can be lost while the node's
+    # command publisher has not yet matched this subscriber (and a repeated stamp is refused).
+    stamps = iter(1.0 + i / 240 for i in range(10_000))
+    publish_until(ros_graph, pub, lambda: joint_state(next(stamps)),
+                  lambda: bool(commands.messages))
+    first = commands.messages[0]
     model = ArmModel(base_xyz=BASE_XYZ)
     try:
         gravity = model.gravity(HOME)
@@ -49,22 +52,27 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
     # At rest on its own reference the command is gravity compensation, joint by joint.
     np.testing.assert_allclose(first.data, gravity, atol=0.5)
 
-    # Reversed name order: the command comes back in the message's order.
-    pub.publish(joint_state(1.0 + 1 / 240, names=NAMES[::-1], q=HOME[::-1]))
-    second = commands.wait_for(2, timeout=10.0)[1]
-    np.testing.assert_allclose(second.data, np.asarray(first.data)[::-1], atol=0.5)
+    # Reversed name order: the command comes back in the message's order. Answers arrive in
+    # the order of the states (one reliable writer), so once this one is here, every answer
+    # to the states before it is here too, and the count below is exact.
+    pub.publish(joint_state(next(stamps), names=NAMES[::-1], q=HOME[::-1]))
+    reversed_order = np.asarray(first.data)[::-1]
+    commands.wait_for(1, timeout=10.0, predicate=lambda m: np.allclose(
+        m.data, reversed_order, atol=0.5) and not np.allclose(m.data, first.data, atol=0.5))
+    answered = len(commands.messages)
 
-    bad = [joint_state(1.1, q=[math.nan] + list(HOME[1:])),
-           joint_state(1.2, names=NAMES[:6], q=HOME[:6]),
-           joint_state(1.3, qd=[0.0] * 3),
+    bad = [joint_state(1.1, q=[math.nan] + list(HOME[1:])),   # not finite
+           joint_state(1.2, names=NAMES[:6], q=HOME[:6]),      # a joint missing
+           joint_state(1.3, qd=[0.0] * 3),                    # velocities too short
            joint_state(0.9)]                     # older than the last state: out of order
     for msg in bad:
         pub.publish(msg)
     ros_graph.wait_until(lambda: 'not finite' in node.output()
                          and 'not after' in node.output(), 10.0, 'warnings on bad input')
-    pub.publish(joint_state(2.0))
-    commands.wait_for(3, timeout=10.0)
-    assert len(commands.messages) == 3                 # nothing from the four bad ones
+    pub.publish(joint_state(100.0))
+    commands.wait_for(answered + 1, timeout=10.0)
+    assert len(commands.messages) == answered + 1      # nothing from the four bad ones
+    np.testing.assert_allclose(commands.messages[-1].data, gravity, atol=0.5)
     status = diagnostics.wait_for(1, timeout=10.0)[-1].status[0]
     assert status.name == 'impedance_controller'
     assert status.message in ('HOLD', 'TRACK')
