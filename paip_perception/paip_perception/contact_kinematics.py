@@ -45,18 +45,21 @@ class ArmKinematics:
         if self._pb.isConnected(self.client):
             self._pb.disconnect(self.client)
 
-    def set_state(self, names: Sequence[str], q: Sequence[float], qd: Sequence[float]) -> bool:
-        """Reset the model to a joint state (names map to the URDF's joints); False if unusable."""
+    def usable(self, names: Sequence[str], q: Sequence[float], qd: Sequence[float]) -> bool:
+        """Whether set_state would take this joint state: the URDF's joints, finite values."""
         if not (len(names) == len(q) == len(qd)) or not names:
             return False
-        values = np.asarray(q, float), np.asarray(qd, float)
-        if not (np.isfinite(values[0]).all() and np.isfinite(values[1]).all()):
+        if not (np.isfinite(np.asarray(q, float)).all()
+                and np.isfinite(np.asarray(qd, float)).all()):
             return False
-        for name, qi, qdi in zip(names, *values):
-            j = self.joint_index.get(name)
-            if j is None:
-                return False
-            self._pb.resetJointState(self.body, j, float(qi), float(qdi),
+        return all(name in self.joint_index for name in names)
+
+    def set_state(self, names: Sequence[str], q: Sequence[float], qd: Sequence[float]) -> bool:
+        """Reset the model to a joint state (names map to the URDF's joints); False if unusable."""
+        if not self.usable(names, q, qd):
+            return False
+        for name, qi, qdi in zip(names, q, qd):
+            self._pb.resetJointState(self.body, self.joint_index[name], float(qi), float(qdi),
                                      physicsClientId=self.client)
         self._links.clear()
         self.has_state = True

@@ -15,7 +15,10 @@ from paip_perception.frames import EeState, ProximityScan, TactileFrame
 from paip_perception.interaction import InteractionConfig, InteractionPair
 from paip_perception.memory_pool import UNMODELLED, MemoryPool, PoolConfig, PoolObject
 from paip_perception.observed_grid import ObservedGrid
+from paip_perception.stamped_history import StampedHistory
 from paip_perception.workspace import Workspace
+
+JointState = tuple[list[str], np.ndarray, np.ndarray]   # names, q (rad), q_dot (rad/s)
 
 
 @dataclass(frozen=True)
@@ -47,36 +50,49 @@ class PerceptionCore:
         self.grid = ObservedGrid(workspace, sweep_max_z_m=self.pool.config.sweep_max_z_m)
         self.unmodelled_prior_cost = unmodelled_prior_cost
         self.mark_ee_free = mark_ee_free
-        self.latest_ee: EeState | None = None
         self.kinematics = kinematics
+        # each skin frame is paired with the arm states of its own instant (stamped_history.py)
+        self.ee_history: StampedHistory[EeState] = StampedHistory()
+        self.joint_history: StampedHistory[JointState] = StampedHistory()
 
     def reset(self) -> None:
         """Empty the pool and the grid."""
         self.pool.reset()
         self.grid.reset()
-        self.latest_ee = None
+        self.ee_history.clear()
+        self.joint_history.clear()
+
+    @property
+    def latest_ee(self) -> EeState | None:
+        """The newest EE state received."""
+        return self.ee_history.latest
 
     def on_ee(self, ee: EeState) -> None:
-        """Keep the latest EE state; the cell it occupies is seen free."""
-        self.latest_ee = ee
+        """Keep the EE state for the skin frames of its instant; its cell is seen free."""
+        self.ee_history.add(ee.stamp_s, ee)
         if self.mark_ee_free:
             self.grid.mark_free(ee.position[None, :2])
 
-    def on_joint_state(self, names: list[str], q: np.ndarray, qd: np.ndarray) -> bool:
-        """Latest joint state for the contact velocities; False when it cannot be used."""
-        if self.kinematics is None:
+    def on_joint_state(self, names: list[str], q: np.ndarray, qd: np.ndarray,
+                       stamp_s: float) -> bool:
+        """Keep a joint state for the contact velocities; False when it cannot be used."""
+        if self.kinematics is None or not self.kinematics.usable(names, q, qd):
             return False
-        return self.kinematics.set_state(names, q, qd)
+        self.joint_history.add(stamp_s, (list(names), np.asarray(q, float),
+                                         np.asarray(qd, float)))
+        return True
 
     def on_tactile(self, frame: TactileFrame) -> list[tuple[int, InteractionPair | None, str]]:
-        """Update the pool's estimates from one tactile frame (paired with the latest states)."""
-        if self.kinematics is not None and self.kinematics.has_state:
+        """Update the pool's estimates from one tactile frame, with the states of its instant."""
+        joints = self.joint_history.at(frame.stamp_s)
+        if self.kinematics is not None and joints is not None:
+            self.kinematics.set_state(*joints)
             contacts = []
             for c in frame.contacts:
                 v = self.kinematics.point_velocity(c.link_name, c.point) if c.link_name else None
                 contacts.append(replace(c, velocity=v))
             frame = TactileFrame(frame.stamp_s, contacts)
-        return self.pool.add_contacts(frame, self.latest_ee)
+        return self.pool.add_contacts(frame, self.ee_history.at(frame.stamp_s))
 
     def on_proximity(self, scan: ProximityScan) -> None:
         """Sweep free space and cluster hits into the pool."""

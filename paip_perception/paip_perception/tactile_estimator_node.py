@@ -228,9 +228,11 @@ class TactileEstimatorNode(Node):
 
     def on_joint_state(self, msg: JointState) -> None:
         """Joint state for the contact velocities (velocity_source kinematics only)."""
-        if self._accept('joint_states', msg.header) is None:
+        stamp = self._accept('joint_states', msg.header)
+        if stamp is None:
             return
-        if not self.core.on_joint_state(list(msg.name), list(msg.position), list(msg.velocity)):
+        if not self.core.on_joint_state(list(msg.name), list(msg.position), list(msg.velocity),
+                                        stamp):
             self._warn('joint_states', Counter(unusable_joint_state=1))
 
     def on_tactile(self, msg: TactileArray) -> None:
