@@ -7,6 +7,9 @@ import numpy as np
 import pybullet as pb
 
 from paip_perception.contact_kinematics import ArmKinematics
+from paip_perception.frames import TactileFrame
+from paip_perception.perception_core import PerceptionCore
+from paip_perception.workspace import Workspace
 
 HOME = [1.7632, 1.9331, -0.0579, -2.0014, -0.0759, -0.7950, -1.3041]
 NAMES = [f'lbr_iiwa_joint_{i}' for i in range(1, 8)]
@@ -38,5 +41,24 @@ def test_point_velocity_matches_finite_differences():
         assert kin.point_velocity('no_such_link', p0) is None
         assert not kin.set_state(NAMES, HOME[:-1], qd)
         assert not kin.set_state(NAMES, [np.nan] * 7, qd)
+    finally:
+        kin.close()
+
+
+def test_the_core_sets_the_arm_to_the_joint_state_of_each_frames_stamp():
+    """A skin frame meets the joint state of its own stamp, though later ones have arrived."""
+    kin = ArmKinematics()
+    core = PerceptionCore(Workspace(), kinematics=kin)
+    try:
+        assert not core.on_joint_state(['no_such_joint'], [0.0], [0.0], 1.0)
+        assert not core.on_joint_state(NAMES, [np.nan] * 7, [0.0] * 7, 1.0)
+        states = {t: np.array(HOME) + 0.01 * t for t in (1, 2, 3)}
+        for t, q in states.items():
+            assert core.on_joint_state(NAMES, list(q), [0.0] * 7, t / 240)
+        for t in (2, 1, 3):
+            core.on_tactile(TactileFrame(t / 240, []))
+            q_model = [pb.getJointState(kin.body, kin.joint_index[name],
+                                        physicsClientId=kin.client)[0] for name in NAMES]
+            np.testing.assert_allclose(q_model, states[t], atol=1e-6)
     finally:
         kin.close()
