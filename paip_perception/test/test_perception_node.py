@@ -78,12 +78,16 @@ def modelled_ok(msg):
 
 
 def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
-    node = ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG)
+    # Queues on both sides deeper than the whole feed (723 frames a stream): this test is about
+    # what the pool makes of the frames, so none may be lost, however loaded the machine
+    # (CI beside a two-worker experiment: 23 pairs of the ~80 reached the node at depth 50/100).
+    node = ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG,
+                                      params={'input_queue_depth': 1000})
     objects = ros_graph.subscribe(ObjectArray, '/paip/objects', LATCHED)
     grids = ros_graph.subscribe(OccupancyGrid, '/paip/observed_grid', LATCHED)
-    prox_pub = ros_graph.publisher(ProximityArray, '/paip/proximity', 50)
-    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom', 50)
-    tact_pub = ros_graph.publisher(TactileArray, '/paip/tactile', 50)
+    prox_pub = ros_graph.publisher(ProximityArray, '/paip/proximity', 1000)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom', 1000)
+    tact_pub = ros_graph.publisher(TactileArray, '/paip/tactile', 1000)
     for topic in ('/paip/proximity', '/paip/ee_odom', '/paip/tactile'):
         ros_graph.wait_for_subscribers(topic, timeout=20.0)
     objects.wait_for(1, timeout=20.0)
@@ -111,9 +115,7 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
             force = THETA[0] * dx + THETA[1] * v + THETA[2] + rng.normal(0.0, 0.2)
         odom_pub.publish(odom(t, y, v))
         tact_pub.publish(tactile(t, y, force))
-        # paced at the skin's own 240 Hz: with the node's queues at depth 10, a faster feed
-        # lost frames when the CI machine stalled the node (one failure in CI)
-        time.sleep(1.0 / rate)
+        time.sleep(1.0 / rate)   # paced at the skin's own 240 Hz, as the bridge sends it
     try:
         msgs = objects.wait_for(1, timeout=20.0, predicate=modelled_ok)
     except TimeoutError as error:

@@ -78,8 +78,9 @@ def test_bench_planners_writes_one_line_per_query_from_a_maps_file(tmp_path):
                        dtype=np.int32)
     np.savez(tmp_path / 'm.npz', cost_maps=maps, queries=queries)
     out = tmp_path / 'out'
+    # 5 s per query, not 1: one query failed at 1 s in a CI run beside a two-worker experiment
     assert bench_main(['--maps', str(tmp_path / 'm.npz'), '--planner', 'rrtconnect',
-                       '--sampler', 'uniform', '--sampler', 'static', '--time-limit', '1.0',
+                       '--sampler', 'uniform', '--sampler', 'static', '--time-limit', '5.0',
                        '--out', str(out)]) == 0
     rows = [json.loads(line) for line in (out / 'queries.jsonl').read_text().splitlines()]
     assert len(rows) == 2 * 2 * 2
