@@ -84,8 +84,8 @@ class PerceptionCore:
 
     def on_tactile(self, frame: TactileFrame) -> list[tuple[int, InteractionPair | None, str]]:
         """Update the pool's estimates from one tactile frame, with the states of its instant."""
-        joints = self.joint_history.at(frame.stamp_s)
-        if self.kinematics is not None and joints is not None:
+        joints = self.joint_history.at(frame.stamp_s) if frame.contacts else None
+        if self.kinematics is not None and joints is not None:   # no contact: nothing to set
             self.kinematics.set_state(*joints)
             contacts = []
             for c in frame.contacts:

@@ -7,7 +7,7 @@ import numpy as np
 import pybullet as pb
 
 from paip_perception.contact_kinematics import ArmKinematics
-from paip_perception.frames import TactileFrame
+from paip_perception.frames import ContactReading, TactileFrame
 from paip_perception.perception_core import PerceptionCore
 from paip_perception.workspace import Workspace
 
@@ -56,7 +56,9 @@ def test_the_core_sets_the_arm_to_the_joint_state_of_each_frames_stamp():
         for t, q in states.items():
             assert core.on_joint_state(NAMES, list(q), [0.0] * 7, t / 240)
         for t in (2, 1, 3):
-            core.on_tactile(TactileFrame(t / 240, []))
+            touch = ContactReading(3, np.array([0.5, 0.3, 0.1]), np.array([0.0, -1.0, 0.0]),
+                                   5.0, 'lbr_iiwa_link_7')
+            core.on_tactile(TactileFrame(t / 240, [touch]))
             q_model = [pb.getJointState(kin.body, kin.joint_index[name],
                                         physicsClientId=kin.client)[0] for name in NAMES]
             np.testing.assert_allclose(q_model, states[t], atol=1e-6)
