@@ -29,6 +29,9 @@
     # direction with room. Off: E3 seeds 0-5 gave 52 of 60 with it as without it, and the
     # episodes where it acted took 13 to 30 s longer (README, docs/results/e3_push_staging)
     push_staging: false
+    # jam recovery: held without progress beside the task target, pushing the object holding
+    # it, go round that object once and push it at least 60 degrees away from the jammed way
+    jam_recovery: true
     push_clearance_m: 0.06        # staging point this far behind the object's rear face
     perception_push_m: 0.04       # room a perception push needs
     wrist_radius_m: 0.055         # an object holding the task target must move this past it

@@ -26,7 +26,7 @@ from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHA
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path, seed_ompl
-from paip_planner.push_direction import OccupancyView, PushGeometry
+from paip_planner.push_direction import OccupancyView, PushGeometry, unit
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
@@ -76,6 +76,11 @@ PARAMS = (
               'Re-aim a push that has no room the way the arm comes: go round the object and '
               'push it along a direction with room (push_direction.py). Off: measured no gain '
               'in E3 (52 of 60 either way) and 13 to 30 s longer episodes where it acted.'),
+    ParamSpec('jam_recovery', True,
+              'When the arm is held beside the task target pushing the object holding it (no '
+              'progress for progress_time_allowance_s), go round that object once and push it '
+              'along a direction at least 60 degrees from the jammed one, with room '
+              '(MotionIntention.recover_jam).'),
     ParamSpec('push_clearance_m', 0.06,
               'Staging point this far behind the pushed object (clear of the wrist), m.',
               min=0.0, max=0.3),
@@ -93,6 +98,11 @@ PARAMS = (
     ParamSpec('seed', 0, "Seed of OMPL's sampling and of the planner optimiser.", min=0,
               max=2**31 - 2),
 )
+
+
+# cost of an inoperable object's cells on a jam-recovery push through it: passable, and the
+# dearest of the operable tier, so the push leg goes the shortest way across it
+THROUGH_COST = 0.95
 
 
 class InteractivePlannerNode(PlannerNodeBase):
@@ -129,12 +139,14 @@ class InteractivePlannerNode(PlannerNodeBase):
         self._start(self.p.replan_rate_hz, 'planner')
 
     def _staging_config(self) -> StagingConfig | None:
-        if not self.p.push_staging:
+        if not (self.p.push_staging or self.p.jam_recovery):
             return None
         geometry = PushGeometry(self.workspace_lo, self.workspace_hi,
                                 clearance_m=self.p.push_clearance_m)
         return StagingConfig(geometry, self.p.perception_push_m, self.p.wrist_radius_m,
-                             self.p.staging_tolerance_m, self.p.staging_timeout_s)
+                             self.p.staging_tolerance_m, self.p.staging_timeout_s,
+                             proactive=self.p.push_staging,
+                             jam_recovery=self.p.jam_recovery)
 
     # --- inputs (executor thread): store the latest good value ----------------------------
     def _unknown_cost(self) -> float:
@@ -200,7 +212,7 @@ class InteractivePlannerNode(PlannerNodeBase):
             now_s = self.get_clock().now().nanoseconds * 1e-9
             intent = self._intent(ee, task, objects, now_s, occupied)
             version = (grid_version, self.nogo.version, intent.avoid is not None,
-                       self.intention.staging_version)
+                       intent.through is not None, self.intention.staging_version)
             if version != self.planned_version or self.planner.cost is None:
                 self.planner.set_map(self._planning_grid(grid, intent))
                 self.planned_version = version
@@ -223,12 +235,18 @@ class InteractivePlannerNode(PlannerNodeBase):
         return self.intention.update(task, world_path, objects, ee, now_s, staging_ok, view)
 
     def _planning_grid(self, grid: np.ndarray, intent: Intent) -> np.ndarray:
-        """The planner's copy of the map: no-go marks, and the object to go round while staging."""
+        """The planner's copy of the map: no-go marks and the footprints a push changes.
+
+        The object to go round while staging (cost 1), and the inoperable object a jam-recovery
+        push crosses (THROUGH_COST).
+        """
         planning = self.nogo.apply(grid)
-        if intent.avoid is not None:
-            inside = cells_inside(self.frame.to_cells(intent.avoid), planning.shape)
+        for footprint, cost in ((intent.avoid, 1.0), (intent.through, THROUGH_COST)):
+            if footprint is None:
+                continue
+            inside = cells_inside(self.frame.to_cells(footprint), planning.shape)
             planning = planning.copy() if planning is grid else planning
-            planning[inside] = 1.0
+            planning[inside] = cost
         return planning
 
     def _replan(self, intent: Intent, ee: np.ndarray, task: np.ndarray, grid_stamp,
@@ -280,7 +298,10 @@ class InteractivePlannerNode(PlannerNodeBase):
         if self.nogo.covers(mark, self.frame.to_cells(self._nogo_task)):
             # held right beside the target: a mark there would make the target itself no-go
             # and end the task (E3 objects_10 seed 0: unreachable, 1.4 cm from the target);
-            # the controller keeps pressing on and the episode budget decides
+            # the object in the way has jammed: push it another way, else press on and let
+            # the episode budget decide
+            if self._recover_jam(ee, now_s):
+                return
             self.get_logger().warn(
                 f'no progress for {self.p.progress_time_allowance_s:.0f} s beside the task '
                 'target: pressing on, no mark', throttle_duration_sec=THROTTLE_S)
@@ -291,6 +312,21 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.get_logger().warn(
             f'no progress for {self.p.progress_time_allowance_s:.0f} s: the path ahead at '
             f'({xy[0]:.3f}, {xy[1]:.3f}) is marked no-go ({len(self.nogo.centres)} marks)')
+
+    def _recover_jam(self, ee: np.ndarray, now_s: float) -> bool:
+        """Re-aim the push that got held beside the task target; True when one was chosen."""
+        pressing = unit(self._nogo_task - ee)
+        plan = self.intention.recover_jam(pressing, now_s) if pressing is not None else None
+        if plan is None:
+            return False
+        self.last_path = None
+        d = plan.direction
+        self.get_logger().warn(
+            f'no progress for {self.p.progress_time_allowance_s:.0f} s beside the task target: '
+            f'object {plan.object_id} jammed along ({pressing[0]:.2f}, {pressing[1]:.2f}); '
+            f'going round to push it along ({d[0]:.2f}, {d[1]:.2f}), '
+            f'{plan.room_m * 100:.1f} cm of room there')
+        return True
 
     def _plan_approach(self, start: np.ndarray, goal: np.ndarray):
         """A plan to the reachable cell nearest an unreachable goal (its failure otherwise)."""

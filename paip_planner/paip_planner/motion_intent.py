@@ -3,8 +3,10 @@
 The memory pool is a plain list of ``PoolObject`` (the node converts paip_msgs/ObjectArray).
 Rules, in order:
 1. The task target inside a modelled inoperable object: UNREACHABLE (with the reason), so the
-   node stops instead of spinning. Inside an operable object it stays a MOTION target: the arm
-   reaches it by pushing, the planner crossing the object's operable cells.
+   node stops instead of spinning; with jam recovery, first one push of that object along
+   another direction when the arm was the one pushing it (_recover_inoperable_host). Inside an
+   operable object it stays a MOTION target: the arm reaches it by pushing, the planner
+   crossing the object's operable cells.
 2. An object being perceived stays the target until it is settled: modelled (state MODELLED,
    or ESTIMATING with Tr(P) <= T_conf), found inoperable, or perceived for longer than
    perception_timeout_s: no flapping between objects while estimating.
@@ -34,6 +36,9 @@ or a neighbour right behind it), push_direction chooses once per object the dire
 room, and the intent first points at a staging point behind the object on that side (going
 round the object, ``avoid``); from there the push is the plain intent above. Why:
 push_direction's docstring (objects jammed against the back wall, targets lost behind them).
+Chosen before any push (``proactive``, the planner's push_staging) this measured no gain, as the
+pool shows room where the skin has not been; chosen after a push jammed (``recover_jam``, the
+planner's jam_recovery), the jammed direction is known and excluded.
 """
 from __future__ import annotations
 
@@ -43,7 +48,7 @@ import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
 from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, choose_push,
-                                         clear_shift, rear_extent)
+                                         clear_shift, rear_extent, unit)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -72,6 +77,9 @@ class StagingConfig:
     staging_tolerance_m: float = 0.015
     staging_timeout_s: float = 8.0
     max_push_m: float = 0.15          # longest push considered
+    proactive: bool = True            # re-aim before pushing (push_staging), not only jams
+    jam_recovery: bool = True         # re-aim the push of an object that jammed (recover_jam)
+    blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
 
 
 @dataclass
@@ -96,6 +104,8 @@ class Intent:
     approach: bool = False  # plan to the reachable cell nearest target (unconfirmed proof)
     staging: bool = False   # target is a staging point before a push (push_direction)
     avoid: np.ndarray | None = None  # footprint (world) to go round on the way to it
+    through: np.ndarray | None = None  # footprint (world) of an object found inoperable that
+    #                                    this push may cross (jam recovery of its host)
 
 
 class MotionIntention:
@@ -109,6 +119,8 @@ class MotionIntention:
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
         self._push_decided: set[tuple[int, str]] = set()
+        self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
+        self._last_context: tuple[np.ndarray, StagingContext] | None = None
         self.staging_version = 0   # bumped by every new staging (the planner re-loads its map)
         self.t_conf = t_conf
         self.margin_m = margin_m
@@ -147,9 +159,14 @@ class MotionIntention:
         sensed (push_direction.OccupancyView).
         """
         task_target = np.asarray(task_target, dtype=float)
+        staged = StagingContext(objects, ee_xy, now_s, staging_ok, view)
+        self._last_context = (task_target.copy(), staged)
         for obj in objects:
             if (not obj.operable and self.is_modelled(obj)
                     and point_in_polygon(task_target, obj.footprint)):
+                recovery = self._recover_inoperable_host(obj, task_target, staged)
+                if recovery is not None:
+                    return recovery
                 self.focus_id = None
                 return Intent(UNREACHABLE, task_target, obj.id,
                               f'task target lies inside inoperable object {obj.id}')
@@ -158,7 +175,6 @@ class MotionIntention:
         if focus is not None and now_s is not None and self._focus_since_s is not None \
                 and now_s - self._focus_since_s > self.perception_timeout_s:
             self._timed_out.add(focus.id)
-        staged = StagingContext(objects, ee_xy, now_s, staging_ok, view)
         if focus is not None and not self.settled(focus):
             return self._through_staging(
                 Intent(PERCEPTION, focus.centroid.copy(), focus.id,
@@ -235,7 +251,8 @@ class MotionIntention:
         key = (obj.id, purpose)
         if key not in self._push_decided:
             self._push_decided.add(key)
-            self._decide_push(obj, purpose, ctx, task_target)
+            if cfg.proactive and obj.operable:
+                self._decide_push(obj, purpose, ctx, task_target)
         push = self._push
         if push is None or push.object_id != obj.id or self._push_purpose != purpose:
             return intent
@@ -264,10 +281,82 @@ class MotionIntention:
         d = push.direction
         return Intent(intent.mode, push.push_end.copy(), obj.id,
                       f'pushing object {obj.id} along ({d[0]:.2f}, {d[1]:.2f}) clear of the '
-                      'task target', staging=True)
+                      'task target', staging=True,
+                      through=None if obj.operable else obj.footprint.copy())
+
+    def recover_jam(self, blocked_direction: np.ndarray,
+                    now_s: float | None = None) -> PushPlan | None:
+        """Re-aim the push of an object holding the arm beside the task target.
+
+        Called when the arm has pressed towards the task target (along ``blocked_direction``,
+        world) without progress: the object it pushes has jammed, against a wall or its
+        neighbours, though the pool and the map showed room (the skin has seldom sensed what is
+        behind it). Why not give up: a jammed object is stuck one way, not every way (E3
+        objects_11 seed 2 and objects_12 seed 1: the arm held 7 to 8 mm short of the target at
+        11 to 18 N for the rest of the episode, the wrist on an object 4 to 5 cm behind the
+        target that this push had proven inoperable, stall bound). So, once per object within
+        the wrist's radius of both the target and the end effector (nearest the target first),
+        operable or not, a push turned at least blocked_cone_rad from the jammed one is chosen
+        as push_direction does (room, a reachable staging point), and the intent goes round to
+        it; the push leg may cross an inoperable object's cells (``through``). None when no
+        object has such a push: the arm presses on. The objects and the map are those of the
+        last update(); ``now_s`` starts the staging clock.
+        """
+        cfg = self.staging
+        if cfg is None or not cfg.jam_recovery or self._last_context is None:
+            return None
+        task_target, ctx = self._last_context
+        if ctx.staging_ok is None or ctx.ee_xy is None:
+            return None
+        ctx = replace(ctx, now_s=now_s if now_s is not None else ctx.now_s)
+        for obj in self.near_target(task_target, ctx.objects):
+            if (obj.id in self._jam_recovered or polyline_polygon_distance(
+                    ctx.ee_xy[None, :], obj.footprint) > cfg.wrist_radius_m):
+                continue   # tried already, or not what holds the arm
+            self._jam_recovered.add(obj.id)
+            self._push_decided.add((obj.id, 'clear'))
+            if self._decide_push(obj, 'clear', ctx, task_target, blocked_direction):
+                return self._push
+        return None
+
+    def _recover_inoperable_host(self, obj: PoolObject, task_target: np.ndarray,
+                                 ctx: StagingContext) -> Intent | None:
+        """A push of the inoperable object holding the task target another way, or None.
+
+        Once per object, and only for the object the arm was pushing (the end effector within
+        the wrist's radius of it): its stall or blocked verdict (perception's estimator) proves
+        that push failed, which a jam against a wall or a neighbour does as well as a fixed
+        object (E3 objects_9 seed 5: every object movable, the one holding the target proven
+        inoperable 16 N into its first push). The push along another direction is chosen as
+        recover_jam does and may cross the object's cells (``through``); a fixed object stays
+        put under it (the controller's force limit holds), and after it the target is still
+        inside: UNREACHABLE.
+        """
+        cfg, push = self.staging, self._push
+        if cfg is None or not cfg.jam_recovery or ctx.ee_xy is None or ctx.staging_ok is None:
+            return None
+        active = (push is not None and push.object_id == obj.id
+                  and self._push_purpose == 'clear')
+        if not active:
+            pressing = unit(task_target - ctx.ee_xy)
+            if (obj.id in self._jam_recovered or pressing is None
+                    or polyline_polygon_distance(ctx.ee_xy[None, :], obj.footprint)
+                    > cfg.wrist_radius_m):
+                return None
+            self._jam_recovered.add(obj.id)
+            self._push_decided.add((obj.id, 'clear'))
+            if not self._decide_push(obj, 'clear', ctx, task_target, pressing):
+                return None
+        plain = Intent(MOTION, task_target, 0,
+                       f'task target inside object {obj.id}, found inoperable pushed this way: '
+                       'pushing it another way')
+        intent = self._through_staging(plain, obj, 'clear', ctx, task_target)
+        return intent if intent.staging else None
 
     def _decide_push(self, obj: PoolObject, purpose: str, ctx: StagingContext,
-                     task_target: np.ndarray | None) -> None:
+                     task_target: np.ndarray | None,
+                     blocked_direction: np.ndarray | None = None) -> bool:
+        """Choose a push for obj (push_direction.choose_push); True when one was set."""
         cfg = self.staging
         obstacles = [o.footprint for o in ctx.objects if o.id != obj.id and len(o.footprint) >= 3]
         if purpose == 'perceive':
@@ -279,10 +368,13 @@ class MotionIntention:
                 return clear_shift(obj.footprint, direction, task_target, cfg.wrist_radius_m,
                                    cfg.geometry, cfg.max_push_m)
             natural = task_target - ctx.ee_xy
+        cone = None
+        if blocked_direction is not None:
+            natural, cone = blocked_direction, cfg.blocked_cone_rad
         plan = choose_push(obj.id, obj.footprint, obj.centroid, natural, needed, obstacles,
-                           cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view)
+                           cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view, cone)
         if plan is None:
-            return
+            return False
         if purpose == 'clear':
             travel = (needed(plan.direction) + 0.01 - cfg.wrist_radius_m
                       - rear_extent(obj.footprint, obj.centroid, plan.direction))
@@ -290,12 +382,17 @@ class MotionIntention:
         self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'
         self._push_since_s = ctx.now_s
         self.staging_version += 1
+        return True
 
     def near_target(self, task_target: np.ndarray, objects: list[PoolObject]) -> list[PoolObject]:
-        """Operable objects within the wrist's radius of the task target, nearest first."""
+        """Objects within the wrist's radius of the task target, nearest first.
+
+        Inoperable ones too: jam recovery may push those (recover_jam), re-aiming before a push
+        does not (_through_staging).
+        """
         if self.staging is None:
             return []
         distance = {o.id: polyline_polygon_distance(task_target[None, :], o.footprint)
-                    for o in objects if o.operable and len(o.footprint) >= 3}
+                    for o in objects if len(o.footprint) >= 3}
         return sorted((o for o in objects if distance.get(o.id, np.inf)
                        < self.staging.wrist_radius_m), key=lambda o: distance[o.id])

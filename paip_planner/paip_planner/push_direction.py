@@ -168,7 +168,8 @@ def unit(vector: np.ndarray) -> np.ndarray | None:
 def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                 natural: np.ndarray, needed, obstacles: list[np.ndarray],
                 geometry: PushGeometry, staging_ok, cap_m: float = 0.15,
-                view: OccupancyView | None = None) -> PushPlan | None:
+                view: OccupancyView | None = None,
+                blocked_cone_rad: float | None = None) -> PushPlan | None:
     """A push with more room than the natural one, or None to push the natural way.
 
     ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
@@ -185,6 +186,10 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
     of the 8 E3 episodes where re-aiming acted the natural way had all of its 15.5 cm of room:
     two took 14 and 30 s longer, one success became a time-out, three failed either way
     (docs/results/e3_push_staging_seeds0-5 against e3_guard_seeds0-5).
+
+    ``blocked_cone_rad``: the natural push was tried and jammed (jam recovery in
+    motion_intent), so the pool's and the map's room along it is known to be wrong: no direction
+    within this angle of it is taken, and the natural way is not kept whatever its room.
     """
     natural = unit(natural)
     if natural is None or len(footprint) < 3:
@@ -199,11 +204,15 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         return min(pooled, room_on_map(view, own, direction, geometry.step_m, cap))
     natural_need = needed(natural)
     natural_room = room(natural, min(natural_need, cap_m) + geometry.step_m)
-    if natural_room >= min(natural_need, cap_m):
+    if blocked_cone_rad is None and natural_room >= min(natural_need, cap_m):
         return None
+    max_turn = np.inf if blocked_cone_rad is None else float(np.cos(blocked_cone_rad))
     best: tuple[float, PushPlan] | None = None
     for angle in np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions):
         direction = np.array([np.cos(angle), np.sin(angle)])
+        turn = float(direction @ natural)
+        if turn > max_turn + 1e-9:
+            continue
         need = needed(direction)
         if not np.isfinite(need):
             continue
@@ -212,7 +221,6 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         if not staging_ok(staging):
             continue
         free = room(direction, need + geometry.step_m)
-        turn = float(direction @ natural)
         if free >= need and (best is None or turn > best[0]):
             best = (turn, PushPlan(object_id, footprint, direction, staging, free,
                                    natural_room))

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, MotionIntention,
-                                        PoolObject, StagingConfig)
+from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
+                                        MotionIntention, PoolObject, StagingConfig)
 from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push, room_along,
                                          room_on_map)
 
@@ -203,3 +203,111 @@ def test_a_push_into_the_unsensed_depth_is_re_aimed_with_the_map_only():
                        always, view=view)
     assert plan is not None and plan.natural_room_m < 0.02 and plan.room_m >= 0.05
     assert abs(plan.direction[1]) < 0.9                    # sideways, along the wall
+
+
+def test_a_jammed_push_is_re_aimed_at_least_the_blocked_cone_away():
+    # the pool sees 15 cm of room behind the box, so no push is re-aimed before it jams...
+    host = box(0.55, 0.40)
+    back = np.array([0.0, 1.0])
+    assert choose_push(1, host, np.array([0.55, 0.40]), back, need(0.05), [], GEOMETRY,
+                       always) is None
+    # ...but once it has jammed that way, the way it jammed is known to be wrong
+    plan = choose_push(1, host, np.array([0.55, 0.40]), back, need(0.05), [], GEOMETRY, always,
+                       blocked_cone_rad=np.pi / 3.0)
+    assert plan is not None and plan.room_m >= 0.05
+    assert float(plan.direction @ back) <= np.cos(np.pi / 3.0) + 1e-9
+    # the least turn that leaves the cone: 67.5 degrees of the 16 directions
+    assert float(plan.direction @ back) == pytest.approx(np.cos(3.0 * np.pi / 8.0))
+    # no direction outside the cone has a reachable staging point: no plan
+    assert choose_push(1, host, np.array([0.55, 0.40]), back, need(0.05), [], GEOMETRY,
+                       lambda xy: xy[1] < 0.35, blocked_cone_rad=np.pi / 3.0) is None
+
+
+def jam_scene():
+    """A box holding the task target, room all round on the pool's view, the arm below it."""
+    target = np.array([0.55, 0.40])
+    host = PoolObject(3, 2, target.copy(), box(0.55, 0.40), trace=0.1)   # modelled, operable
+    return target, host, np.array([0.55, 0.36])
+
+
+def test_held_beside_the_target_the_holding_object_is_pushed_another_way():
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, ee = jam_scene()
+    path = np.array([ee, target])
+    plain = mi.update(target, path, [host], ee, 0.0, always)
+    assert plain.mode == MOTION and not plain.staging       # not re-aimed before it jams
+    plan = mi.recover_jam(np.array([0.0, 1.0]), 9.0)
+    assert plan is not None and plan.object_id == 3 and plan.direction[1] <= 0.5 + 1e-9
+    staging = mi.update(target, path, [host], ee, 9.0, always)
+    assert staging.mode == MOTION and staging.staging and staging.object_id == 3
+    assert np.allclose(staging.target, plan.staging)
+    assert np.array_equal(staging.avoid, host.footprint)    # going round the object
+    # at the staging point the push, clearing the wrist's radius round the target
+    pushing = mi.update(target, path, [host], plan.staging, 10.0, always)
+    assert pushing.staging and pushing.avoid is None
+    moved = host.footprint + (pushing.target - host.centroid)
+    assert float(np.min(np.linalg.norm(moved - target, axis=1))) >= 0.055 - 0.03
+    done = mi.update(target, path, [host], pushing.target, 11.0, always)
+    assert not done.staging and np.array_equal(done.target, target)
+    # once per object: a second jam is left to the episode budget
+    assert mi.recover_jam(np.array([0.0, 1.0])) is None
+
+
+def test_jam_recovery_can_be_switched_off():
+    target, host, ee = jam_scene()
+    off = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False,
+                                                             jam_recovery=False))
+    off.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert off.recover_jam(np.array([0.0, 1.0])) is None
+    bare = MotionIntention(t_conf=0.5)
+    bare.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert bare.recover_jam(np.array([0.0, 1.0])) is None
+
+
+def test_a_host_found_inoperable_under_the_push_is_pushed_another_way_once():
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, ee = jam_scene()
+    host.operable = False                                  # its stall verdict, pushed from below
+    path = np.array([ee, target])
+    staging = mi.update(target, path, [host], ee, 0.0, always)
+    assert staging.mode == MOTION and staging.staging and staging.through is None
+    assert np.array_equal(staging.avoid, host.footprint)
+    assert float(staging.target @ np.array([0.0, 1.0])) > ee[1] - 0.1   # not back where it was
+    pushing = mi.update(target, path, [host], staging.target, 1.0, always)
+    assert pushing.mode == MOTION and pushing.staging
+    assert np.array_equal(pushing.through, host.footprint)   # the planner may cross it now
+    # the push ends and the target is still inside it (a fixed object): given up
+    held = mi.update(target, path, [host], pushing.target, 2.0, always)
+    assert held.mode == UNREACHABLE and 'inoperable object 3' in held.reason
+
+
+def test_a_host_found_inoperable_away_from_the_arm_is_given_up_at_once():
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, _ = jam_scene()
+    host.operable = False
+    far = np.array([0.40, 0.15])                           # the arm never pushed it
+    intent = mi.update(target, np.array([far, target]), [host], far, 0.0, always)
+    assert intent.mode == UNREACHABLE and intent.object_id == 3
+
+
+def test_an_inoperable_neighbour_holding_the_wrist_is_pushed_aside():
+    # the target free, 4 cm in front of a box this push proved inoperable: the wrist (5.5 cm)
+    # rests on the box 8 mm short of the target (E3 objects_11 seed 2, objects_12 seed 1)
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, ee = np.array([0.55, 0.40]), np.array([0.55, 0.392])
+    behind = PoolObject(5, 2, np.array([0.55, 0.47]), box(0.55, 0.47), trace=0.1,
+                        operable=False)
+    path = np.array([ee, target])
+    assert not mi.update(target, path, [behind], ee, 0.0, always).staging
+    plan = mi.recover_jam(np.array([0.0, 1.0]), 8.0)
+    assert plan is not None and plan.object_id == 5 and plan.direction[1] <= 0.5 + 1e-9
+    staging = mi.update(target, path, [behind], ee, 8.0, always)
+    assert staging.staging and staging.through is None
+    pushing = mi.update(target, path, [behind], plan.staging, 9.0, always)
+    assert pushing.staging and np.array_equal(pushing.through, behind.footprint)
+    # an inoperable object away from the arm is not what holds it: left alone
+    far = PoolObject(6, 2, np.array([0.70, 0.40]), box(0.70, 0.40, half=0.02), trace=0.1,
+                     operable=False)
+    other = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    other.update(np.array([0.70, 0.45]), path, [far], ee, 0.0, always)
+    assert other.recover_jam(np.array([0.0, 1.0]), 8.0) is None
