@@ -196,11 +196,25 @@ class MotionIntention:
         plain = (Intent(MOTION, task_target, 0,
                         f'task target inside operable object {inside[0].id}: push it')
                  if inside else Intent(MOTION, task_target, 0, 'heading for the task target'))
-        for obj in self.near_target(task_target, objects):
+        for obj in self._clearing_order(task_target, by_id):
             intent = self._through_staging(plain, obj, 'clear', staged, task_target)
             if intent.staging:
                 return intent
         return plain
+
+    def _clearing_order(self, task_target: np.ndarray,
+                        by_id: dict[int, PoolObject]) -> list[PoolObject]:
+        """The object of a clearing push under way first, then the objects near the target.
+
+        A push under way is followed even when its object has left the wrist's radius of the
+        target on the pool's view (its footprint is re-fitted as the skin senses it; measured:
+        E3 objects_12 seed 1, a jam-recovery staging dropped after 0.8 s).
+        """
+        push = self._push
+        first = (by_id.get(push.object_id)
+                 if push is not None and self._push_purpose == 'clear' else None)
+        near = [o for o in self.near_target(task_target, list(by_id.values())) if o is not first]
+        return ([first] if first is not None else []) + near
 
     def planner_verdict(self, intent: Intent, failure_reason: str,
                         now_s: float | None = None) -> Intent:
@@ -376,7 +390,11 @@ class MotionIntention:
         if plan is None:
             return False
         if purpose == 'clear':
-            travel = (needed(plan.direction) + 0.01 - cfg.wrist_radius_m
+            # the push ends within staging_tolerance_m of push_end: lay it that much further,
+            # so the object moves at least 1 cm more than it needs (measured without: E3
+            # objects_11 seed 2, a jam-recovery push ended 1.4 cm short, the target still in)
+            travel = (needed(plan.direction) + 0.01 + cfg.staging_tolerance_m
+                      - cfg.wrist_radius_m
                       - rear_extent(obj.footprint, obj.centroid, plan.direction))
             plan = replace(plan, push_end=obj.centroid + travel * plan.direction)
         self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'

@@ -4,6 +4,7 @@ import pytest
 
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
+from paip_planner.polygons import polyline_polygon_distance
 from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push, room_along,
                                          room_on_map)
 
@@ -245,8 +246,12 @@ def test_held_beside_the_target_the_holding_object_is_pushed_another_way():
     # at the staging point the push, clearing the wrist's radius round the target
     pushing = mi.update(target, path, [host], plan.staging, 10.0, always)
     assert pushing.staging and pushing.avoid is None
-    moved = host.footprint + (pushing.target - host.centroid)
-    assert float(np.min(np.linalg.norm(moved - target, axis=1))) >= 0.055 - 0.03
+    # the wrist (5.5 cm) stopping within the tolerance (1.5 cm) of push_end has moved the box
+    # so far along d that the wrist fits at the target beside it
+    d = plan.direction
+    shift = float((pushing.target @ d - 0.015) + 0.055 - np.min(host.footprint @ d))
+    moved = host.footprint + shift * d
+    assert polyline_polygon_distance(target[None, :], moved) >= 0.055
     done = mi.update(target, path, [host], pushing.target, 11.0, always)
     assert not done.staging and np.array_equal(done.target, target)
     # once per object: a second jam is left to the episode budget
@@ -311,3 +316,14 @@ def test_an_inoperable_neighbour_holding_the_wrist_is_pushed_aside():
     other = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
     other.update(np.array([0.70, 0.45]), path, [far], ee, 0.0, always)
     assert other.recover_jam(np.array([0.0, 1.0]), 8.0) is None
+
+
+def test_a_clearing_push_under_way_is_followed_when_its_object_leaves_the_target():
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, ee = jam_scene()
+    mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    plan = mi.recover_jam(np.array([0.0, 1.0]), 8.0)
+    # the skin re-fits the footprint: on the pool's view it no longer reaches the target
+    refitted = PoolObject(3, 2, np.array([0.55, 0.50]), box(0.55, 0.50), trace=0.1)
+    staging = mi.update(target, np.array([ee, target]), [refitted], ee, 8.5, always)
+    assert staging.staging and np.allclose(staging.target, plan.staging)
