@@ -32,6 +32,9 @@
     # jam recovery: held without progress beside the task target, pushing the object holding
     # it, go round that object once and push it at least 60 degrees away from the jammed way
     jam_recovery: true
+    theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception: jam recovery
+    #                                  pushes an inoperable object again only when friction
+    #                                  alone (f at the limit) makes it inoperable
     push_clearance_m: 0.06        # staging point this far behind the object's rear face
     perception_push_m: 0.04       # room a perception push needs
     wrist_radius_m: 0.055         # an object holding the task target must move this past it

@@ -19,7 +19,7 @@ from paip_msgs.msg import ObjectArray, PlannerStats
 from rclpy.task import Future
 
 from paip_bringup.node_main import run_node
-from paip_bringup.params import ParamSpec
+from paip_bringup.params import ParameterError, ParamSpec
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHABLE, Intent,
                                         MotionIntention, StagingConfig)
@@ -81,6 +81,10 @@ PARAMS = (
               'progress for progress_time_allowance_s), go round that object once and push it '
               'along a direction at least 60 degrees from the jammed one, with room '
               '(MotionIntention.recover_jam).'),
+    ParamSpec('theta_max', [400.0, 400.0, 20.0],
+              'Interaction limit [k N/m, c N s/m, f N]; must match paip_perception. Jam '
+              'recovery pushes an inoperable object again only when its friction alone reaches '
+              'the limit.'),
     ParamSpec('push_clearance_m', 0.06,
               'Staging point this far behind the pushed object (clear of the wrist), m.',
               min=0.0, max=0.3),
@@ -141,12 +145,15 @@ class InteractivePlannerNode(PlannerNodeBase):
     def _staging_config(self) -> StagingConfig | None:
         if not (self.p.push_staging or self.p.jam_recovery):
             return None
+        if len(self.p.theta_max) != 3 or min(self.p.theta_max) <= 0.0:
+            raise ParameterError("parameter 'theta_max' refused: three positive values expected")
         geometry = PushGeometry(self.workspace_lo, self.workspace_hi,
                                 clearance_m=self.p.push_clearance_m)
         return StagingConfig(geometry, self.p.perception_push_m, self.p.wrist_radius_m,
                              self.p.staging_tolerance_m, self.p.staging_timeout_s,
                              proactive=self.p.push_staging,
-                             jam_recovery=self.p.jam_recovery)
+                             jam_recovery=self.p.jam_recovery,
+                             theta_max=tuple(float(v) for v in self.p.theta_max))
 
     # --- inputs (executor thread): store the latest good value ----------------------------
     def _unknown_cost(self) -> float:

@@ -65,6 +65,7 @@ class PoolObject:
     footprint: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     trace: float = float('inf')
     operable: bool = True
+    theta: np.ndarray | None = None   # [k N/m, c N s/m, f N], None when not known
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,24 @@ class StagingConfig:
     proactive: bool = True            # re-aim before pushing (push_staging), not only jams
     jam_recovery: bool = True         # re-aim the push of an object that jammed (recover_jam)
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
+    theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
+
+
+def held_by_friction_only(obj: PoolObject, theta_max: tuple[float, float, float]) -> bool:
+    """Inoperable by its friction alone (f at theta_max), as stall and blocked verdicts find.
+
+    Why it matters: the only inoperable objects jam recovery pushes again. A push whose planar
+    force stays below f_max (the loop's controller: max_planar_force_n 20 N, theta_max f 20 N)
+    cannot move an object whose friction truly reaches f_max, so it moves only one that was
+    jammed, and no inoperable object is displaced; an object inoperable by its spring or damper
+    would give under the same force (20 N / k), so it is never pushed again.
+    """
+    if obj.operable:
+        return False
+    if obj.theta is None or len(obj.theta) != 3:
+        return False
+    k, c, f = (float(v) for v in obj.theta)
+    return f >= theta_max[2] * (1.0 - 1e-9) and k < theta_max[0] and c < theta_max[1]
 
 
 @dataclass
@@ -310,7 +329,8 @@ class MotionIntention:
         11 to 18 N for the rest of the episode, the wrist on an object 4 to 5 cm behind the
         target that this push had proven inoperable, stall bound). So, once per object within
         the wrist's radius of both the target and the end effector (nearest the target first),
-        operable or not, a push turned at least blocked_cone_rad from the jammed one is chosen
+        operable or inoperable by friction alone (held_by_friction_only), a push turned at
+        least blocked_cone_rad from the jammed one is chosen
         as push_direction does (room, a reachable staging point), and the intent goes round to
         it; the push leg may cross an inoperable object's cells (``through``). None when no
         object has such a push: the arm presses on. The objects and the map are those of the
@@ -327,6 +347,8 @@ class MotionIntention:
             if (obj.id in self._jam_recovered or polyline_polygon_distance(
                     ctx.ee_xy[None, :], obj.footprint) > cfg.wrist_radius_m):
                 continue   # tried already, or not what holds the arm
+            if not obj.operable and not held_by_friction_only(obj, cfg.theta_max):
+                continue
             self._jam_recovered.add(obj.id)
             self._push_decided.add((obj.id, 'clear'))
             if self._decide_push(obj, 'clear', ctx, task_target, blocked_direction):
@@ -337,14 +359,14 @@ class MotionIntention:
                                  ctx: StagingContext) -> Intent | None:
         """A push of the inoperable object holding the task target another way, or None.
 
-        Once per object, and only for the object the arm was pushing (the end effector within
-        the wrist's radius of it): its stall or blocked verdict (perception's estimator) proves
+        Once per object, only for the object the arm was pushing (the end effector within the
+        wrist's radius of it), and only when friction alone makes it inoperable
+        (held_by_friction_only): its stall or blocked verdict (perception's estimator) proves
         that push failed, which a jam against a wall or a neighbour does as well as a fixed
         object (E3 objects_9 seed 5: every object movable, the one holding the target proven
         inoperable 16 N into its first push). The push along another direction is chosen as
         recover_jam does and may cross the object's cells (``through``); a fixed object stays
-        put under it (the controller's force limit holds), and after it the target is still
-        inside: UNREACHABLE.
+        put under it, and after it the target is still inside: UNREACHABLE.
         """
         cfg, push = self.staging, self._push
         if cfg is None or not cfg.jam_recovery or ctx.ee_xy is None or ctx.staging_ok is None:
@@ -354,6 +376,7 @@ class MotionIntention:
         if not active:
             pressing = unit(task_target - ctx.ee_xy)
             if (obj.id in self._jam_recovered or pressing is None
+                    or not held_by_friction_only(obj, cfg.theta_max)
                     or polyline_polygon_distance(ctx.ee_xy[None, :], obj.footprint)
                     > cfg.wrist_radius_m):
                 return None

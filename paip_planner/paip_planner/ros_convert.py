@@ -62,5 +62,6 @@ def pool_from_msg(msg) -> list[PoolObject]:
         if len(footprint) and not np.all(np.isfinite(footprint)):
             footprint = np.zeros((0, 2))
         objects.append(PoolObject(int(o.id), int(o.state), np.array([o.centroid.x, o.centroid.y]),
-                                  footprint, float(o.trace), bool(o.operable)))
+                                  footprint, float(o.trace), bool(o.operable),
+                                  np.array(o.theta, dtype=float)))
     return objects

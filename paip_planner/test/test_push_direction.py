@@ -272,7 +272,8 @@ def test_jam_recovery_can_be_switched_off():
 def test_a_host_found_inoperable_under_the_push_is_pushed_another_way_once():
     mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
     target, host, ee = jam_scene()
-    host.operable = False                                  # its stall verdict, pushed from below
+    host.operable = False                                  # its stall verdict, pushed from below:
+    host.theta = np.array([60.0, 0.0, 20.0])               # f raised to theta_max
     path = np.array([ee, target])
     staging = mi.update(target, path, [host], ee, 0.0, always)
     assert staging.mode == MOTION and staging.staging and staging.through is None
@@ -289,10 +290,22 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way_once():
 def test_a_host_found_inoperable_away_from_the_arm_is_given_up_at_once():
     mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
     target, host, _ = jam_scene()
-    host.operable = False
+    host.operable, host.theta = False, np.array([60.0, 0.0, 20.0])
     far = np.array([0.40, 0.15])                           # the arm never pushed it
     intent = mi.update(target, np.array([far, target]), [host], far, 0.0, always)
     assert intent.mode == UNREACHABLE and intent.object_id == 3
+
+
+@pytest.mark.parametrize('theta', [[450.0, 10.0, 2.0], [50.0, 420.0, 20.0], None])
+def test_a_host_inoperable_by_spring_or_damper_is_never_pushed_again(theta):
+    # 20 N moves a k = 450 N/m object 4.4 cm: more than the 1 cm that counts as a catastrophe
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, ee = jam_scene()
+    host.operable = False
+    host.theta = None if theta is None else np.array(theta)
+    intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert intent.mode == UNREACHABLE and intent.object_id == 3
+    assert mi.recover_jam(np.array([0.0, 1.0]), 8.0) is None
 
 
 def test_an_inoperable_neighbour_holding_the_wrist_is_pushed_aside():
@@ -301,7 +314,7 @@ def test_an_inoperable_neighbour_holding_the_wrist_is_pushed_aside():
     mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
     target, ee = np.array([0.55, 0.40]), np.array([0.55, 0.392])
     behind = PoolObject(5, 2, np.array([0.55, 0.47]), box(0.55, 0.47), trace=0.1,
-                        operable=False)
+                        operable=False, theta=np.array([159.0, 0.0, 20.0]))
     path = np.array([ee, target])
     assert not mi.update(target, path, [behind], ee, 0.0, always).staging
     plan = mi.recover_jam(np.array([0.0, 1.0]), 8.0)
@@ -312,7 +325,7 @@ def test_an_inoperable_neighbour_holding_the_wrist_is_pushed_aside():
     assert pushing.staging and np.array_equal(pushing.through, behind.footprint)
     # an inoperable object away from the arm is not what holds it: left alone
     far = PoolObject(6, 2, np.array([0.70, 0.40]), box(0.70, 0.40, half=0.02), trace=0.1,
-                     operable=False)
+                     operable=False, theta=np.array([159.0, 0.0, 20.0]))
     other = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
     other.update(np.array([0.70, 0.45]), path, [far], ee, 0.0, always)
     assert other.recover_jam(np.array([0.0, 1.0]), 8.0) is None
