@@ -309,9 +309,10 @@ class InteractivePlannerNode(PlannerNodeBase):
             # the episode budget decide
             if self._recover_jam(ee, now_s):
                 return
+            note = f' ({self.intention.jam_note})' if self.p.jam_recovery else ''
             self.get_logger().warn(
                 f'no progress for {self.p.progress_time_allowance_s:.0f} s beside the task '
-                'target: pressing on, no mark', throttle_duration_sec=THROTTLE_S)
+                f'target: pressing on, no mark{note}', throttle_duration_sec=THROTTLE_S)
             return
         self.nogo.add(mark)
         self.last_path = None

@@ -82,6 +82,7 @@ class StagingConfig:
     jam_recovery: bool = True         # re-aim the push of an object that jammed (recover_jam)
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
+    holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
 
 
 def held_by_friction_only(obj: PoolObject, theta_max: tuple[float, float, float]) -> bool:
@@ -139,6 +140,7 @@ class MotionIntention:
         self._push_purpose, self._push_phase = '', ''
         self._push_decided: set[tuple[int, str]] = set()
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
+        self.jam_note = ''   # why the last recover_jam found no push (for the node's log)
         self._last_context: tuple[np.ndarray, StagingContext] | None = None
         self.staging_version = 0   # bumped by every new staging (the planner re-loads its map)
         self.t_conf = t_conf
@@ -328,12 +330,12 @@ class MotionIntention:
         objects_11 seed 2 and objects_12 seed 1: the arm held 7 to 8 mm short of the target at
         11 to 18 N for the rest of the episode, the wrist on an object 4 to 5 cm behind the
         target that this push had proven inoperable, stall bound). So, once per object within
-        the wrist's radius of both the target and the end effector (nearest the target first),
-        operable or inoperable by friction alone (held_by_friction_only), a push turned at
-        least blocked_cone_rad from the jammed one is chosen
-        as push_direction does (room, a reachable staging point), and the intent goes round to
-        it; the push leg may cross an inoperable object's cells (``through``). None when no
-        object has such a push: the arm presses on. The objects and the map are those of the
+        the wrist's radius of the target and near the end effector (_holds_arm; nearest the
+        target first), operable or inoperable by friction alone (held_by_friction_only), a push
+        turned at least blocked_cone_rad from the jammed one is chosen as push_direction does
+        (room, a reachable staging point), and the intent goes round to it; the push leg may
+        cross an inoperable object's cells (``through``). None when no object has such a push
+        (``jam_note`` says why): the arm presses on. The objects and the map are those of the
         last update(); ``now_s`` starts the staging clock.
         """
         cfg = self.staging
@@ -343,24 +345,38 @@ class MotionIntention:
         if ctx.staging_ok is None or ctx.ee_xy is None:
             return None
         ctx = replace(ctx, now_s=now_s if now_s is not None else ctx.now_s)
+        tried = []
         for obj in self.near_target(task_target, ctx.objects):
-            if (obj.id in self._jam_recovered or polyline_polygon_distance(
-                    ctx.ee_xy[None, :], obj.footprint) > cfg.wrist_radius_m):
-                continue   # tried already, or not what holds the arm
+            if obj.id in self._jam_recovered or not self._holds_arm(obj, ctx.ee_xy):
+                continue
             if not obj.operable and not held_by_friction_only(obj, cfg.theta_max):
                 continue
             self._jam_recovered.add(obj.id)
             self._push_decided.add((obj.id, 'clear'))
             if self._decide_push(obj, 'clear', ctx, task_target, blocked_direction):
                 return self._push
+            tried.append(obj.id)
+        self.jam_note = (f'objects {tried}: no push with room and a reachable staging point '
+                         'outside the jammed cone' if tried else
+                         'no object near both the target and the arm left to push')
         return None
+
+    def _holds_arm(self, obj: PoolObject, ee_xy: np.ndarray) -> bool:
+        """Whether obj may be what holds the arm: its footprint near the wrist.
+
+        With holding_margin_m beyond the wrist's radius, as the pool's footprint of a pushed
+        object lags it (E3 objects_11 seed 2: 5.53 cm from the end effector of a wrist of
+        5.3 cm resting on it).
+        """
+        reach = self.staging.wrist_radius_m + self.staging.holding_margin_m
+        return polyline_polygon_distance(ee_xy[None, :], obj.footprint) <= reach
 
     def _recover_inoperable_host(self, obj: PoolObject, task_target: np.ndarray,
                                  ctx: StagingContext) -> Intent | None:
         """A push of the inoperable object holding the task target another way, or None.
 
-        Once per object, only for the object the arm was pushing (the end effector within the
-        wrist's radius of it), and only when friction alone makes it inoperable
+        Once per object, only for the object the arm was pushing (near the end effector,
+        _holds_arm), and only when friction alone makes it inoperable
         (held_by_friction_only): its stall or blocked verdict (perception's estimator) proves
         that push failed, which a jam against a wall or a neighbour does as well as a fixed
         object (E3 objects_9 seed 5: every object movable, the one holding the target proven
@@ -377,8 +393,7 @@ class MotionIntention:
             pressing = unit(task_target - ctx.ee_xy)
             if (obj.id in self._jam_recovered or pressing is None
                     or not held_by_friction_only(obj, cfg.theta_max)
-                    or polyline_polygon_distance(ctx.ee_xy[None, :], obj.footprint)
-                    > cfg.wrist_radius_m):
+                    or not self._holds_arm(obj, ctx.ee_xy)):
                 return None
             self._jam_recovered.add(obj.id)
             self._push_decided.add((obj.id, 'clear'))

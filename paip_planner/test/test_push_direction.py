@@ -340,3 +340,15 @@ def test_a_clearing_push_under_way_is_followed_when_its_object_leaves_the_target
     refitted = PoolObject(3, 2, np.array([0.55, 0.50]), box(0.55, 0.50), trace=0.1)
     staging = mi.update(target, np.array([ee, target]), [refitted], ee, 8.5, always)
     assert staging.staging and np.allclose(staging.target, plan.staging)
+
+
+@pytest.mark.parametrize('gap_m, recovered', [(0.056, True), (0.08, False)])
+def test_what_holds_the_arm_is_near_the_wrist_with_a_margin_for_the_pool(gap_m, recovered):
+    # the pool's footprint of a pushed object lags it: 5.6 cm from the end effector is still
+    # the object the 5.3 cm wrist rests on; 8 cm is not
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, _ = jam_scene()
+    ee = np.array([0.55, 0.37 - gap_m])                     # below the box's front face
+    mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert (mi.recover_jam(np.array([0.0, 1.0]), 8.0) is not None) == recovered
+    assert recovered or 'no object' in mi.jam_note
