@@ -430,8 +430,9 @@ class MotionIntention:
         if purpose == 'clear':
             # the push ends within staging_tolerance_m of push_end: lay it that much further,
             # so the object moves at least 1 cm more than it needs (measured without: E3
-            # objects_11 seed 2, a jam-recovery push ended 1.4 cm short, the target still in)
-            travel = (needed(plan.direction) + 0.01 + cfg.staging_tolerance_m
+            # objects_11 seed 2, a jam-recovery push ended 1.4 cm short, the target still in);
+            # a partial push (choose_push after a jam) goes as far as its room
+            travel = (min(needed(plan.direction), plan.room_m) + 0.01 + cfg.staging_tolerance_m
                       - cfg.wrist_radius_m
                       - rear_extent(obj.footprint, obj.centroid, plan.direction))
             plan = replace(plan, push_end=obj.centroid + travel * plan.direction)

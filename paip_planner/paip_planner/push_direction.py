@@ -169,7 +169,8 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                 natural: np.ndarray, needed, obstacles: list[np.ndarray],
                 geometry: PushGeometry, staging_ok, cap_m: float = 0.15,
                 view: OccupancyView | None = None,
-                blocked_cone_rad: float | None = None) -> PushPlan | None:
+                blocked_cone_rad: float | None = None,
+                partial_share: float = 0.6) -> PushPlan | None:
     """A push with more room than the natural one, or None to push the natural way.
 
     ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
@@ -189,7 +190,12 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
 
     ``blocked_cone_rad``: the natural push was tried and jammed (jam recovery in
     motion_intent), so the pool's and the map's room along it is known to be wrong: no direction
-    within this angle of it is taken, and the natural way is not kept whatever its room.
+    within this angle of it is taken, and the natural way is not kept whatever its room. And
+    when no direction's room covers its need, the one whose room covers the largest share of
+    it (at least ``partial_share``) is taken: after a jam any push that moves the object most of
+    the way beats pressing on the jammed one (E3 objects_15 seed 5: 5.0 cm of room on the map
+    for a need of 5.5 cm, the other directions walled in or out of reach), and the map's
+    completed cells are conservative.
     """
     natural = unit(natural)
     if natural is None or len(footprint) < 3:
@@ -208,6 +214,7 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         return None
     max_turn = np.inf if blocked_cone_rad is None else float(np.cos(blocked_cone_rad))
     best: tuple[float, PushPlan] | None = None
+    partial: tuple[float, PushPlan] | None = None
     for angle in np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions):
         direction = np.array([np.cos(angle), np.sin(angle)])
         turn = float(direction @ natural)
@@ -221,7 +228,13 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         if not staging_ok(staging):
             continue
         free = room(direction, need + geometry.step_m)
+        plan = PushPlan(object_id, footprint, direction, staging, free, natural_room)
         if free >= need and (best is None or turn > best[0]):
-            best = (turn, PushPlan(object_id, footprint, direction, staging, free,
-                                   natural_room))
+            best = (turn, plan)
+        share = free / max(need, 1e-9)
+        if (blocked_cone_rad is not None and share >= partial_share
+                and (partial is None or share > partial[0])):
+            partial = (share, plan)
+    if best is None and partial is not None:
+        return partial[1]
     return None if best is None else best[1]

@@ -352,3 +352,21 @@ def test_what_holds_the_arm_is_near_the_wrist_with_a_margin_for_the_pool(gap_m, 
     mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
     assert (mi.recover_jam(np.array([0.0, 1.0]), 8.0) is not None) == recovered
     assert recovered or 'no object' in mi.jam_note
+
+
+def test_after_a_jam_the_push_with_most_of_its_room_is_taken_when_none_has_all():
+    host = box(0.55, 0.40)
+    right = box(0.65, 0.40)                                 # 4 cm gap on the right
+    below = np.array([[0.40, 0.30], [0.80, 0.30], [0.80, 0.34], [0.40, 0.34]])   # 3 cm below
+    walls = [right, below]
+
+    def left_staging(xy) -> bool:                           # only pushes towards +x reachable
+        return xy[0] < 0.50
+    back = np.array([0.0, 1.0])
+    plan = choose_push(1, host, np.array([0.55, 0.40]), back, need(0.05), walls, GEOMETRY,
+                       left_staging, blocked_cone_rad=np.pi / 3.0)
+    assert plan is not None and plan.room_m < 0.05 and plan.room_m >= 0.6 * 0.05
+    assert plan.direction[0] > 0.7
+    # less than 60 % of the need: pressing on is left to the episode budget
+    assert choose_push(1, host, np.array([0.55, 0.40]), back, need(0.10), walls, GEOMETRY,
+                       left_staging, blocked_cone_rad=np.pi / 3.0) is None
