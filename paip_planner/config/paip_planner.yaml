@@ -29,9 +29,11 @@
     # direction with room. Off: E3 seeds 0-5 gave 52 of 60 with it as without it, and the
     # episodes where it acted took 13 to 30 s longer (README, docs/results/e3_push_staging)
     push_staging: false
-    # jam recovery: held without progress beside the task target, pushing the object holding
-    # it, go round that object once and push it at least 60 degrees away from the jammed way
-    jam_recovery: true
+    # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
+    # or the target's host found inoperable under the push, go round that object once and push
+    # it at least 60 degrees away from the jammed way. Off: on the E3 cabinets it was aimed at
+    # (scripts/e3_hard_cabinets.sh, 2026-12-16) it acted as designed and solved none (README)
+    jam_recovery: false
     theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception: jam recovery
     #                                  pushes an inoperable object again only when friction
     #                                  alone (f at the limit) makes it inoperable

@@ -76,11 +76,12 @@ PARAMS = (
               'Re-aim a push that has no room the way the arm comes: go round the object and '
               'push it along a direction with room (push_direction.py). Off: measured no gain '
               'in E3 (52 of 60 either way) and 13 to 30 s longer episodes where it acted.'),
-    ParamSpec('jam_recovery', True,
-              'When the arm is held beside the task target pushing the object holding it (no '
-              'progress for progress_time_allowance_s), go round that object once and push it '
-              'along a direction at least 60 degrees from the jammed one, with room '
-              '(MotionIntention.recover_jam).'),
+    ParamSpec('jam_recovery', False,
+              'When the arm is held beside the task target (no progress for '
+              'progress_time_allowance_s) or the object holding the target is found inoperable '
+              'under its push, go round that object once and push it along a direction at '
+              'least 60 degrees from the jammed one (MotionIntention.recover_jam). Off: on the '
+              'E3 cabinets it was aimed at it acted as designed but solved none (README).'),
     ParamSpec('theta_max', [400.0, 400.0, 20.0],
               'Interaction limit [k N/m, c N s/m, f N]; must match paip_perception. Jam '
               'recovery pushes an inoperable object again only when its friction alone reaches '
