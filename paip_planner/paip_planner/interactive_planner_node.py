@@ -218,6 +218,8 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self.progress.reset()
             t0 = time.perf_counter()
             now_s = self.get_clock().now().nanoseconds * 1e-9
+            if self.planner.cost is None:   # the intent judges staging points on a map
+                self.planner.set_map(self.nogo.apply(grid))
             intent = self._intent(ee, task, objects, now_s, occupied)
             version = (grid_version, self.nogo.version, intent.avoid is not None,
                        intent.through is not None, self.intention.staging_version)

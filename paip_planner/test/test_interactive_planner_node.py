@@ -296,3 +296,49 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
         assert min(arm.posture((x, y, 0.10)).clearance_m for x, y in vertices) > 0.005
     finally:
         model.close()
+
+
+@pytest.mark.parametrize('jam_recovery', [True, False])
+def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph, jam_recovery):
+    """The task target inside an object the arm's push has just proven inoperable (stall: f at
+    theta_max): with jam recovery the arm goes round it to push it another way, without it
+    the target is given up at once."""
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    pool_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    ros_graph.start_executable('paip_planner', 'interactive_planner',
+                               params={'use_sim_time': False, 'jam_recovery': jam_recovery,
+                                       **SYNTHETIC})
+    for topic in ('/paip/cost_map', '/paip/objects', '/paip/ee_odom', '/paip/goal'):
+        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+    centre = ORIGIN + np.array([60.5, 50.5]) * RES
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[45:56, 55:66] = 100                                # the host, 6 cm square
+    map_pub.publish(cost_map_msg(grid))
+    host = box_object(3, 2, centre, half_m=0.03)
+    host.operable, host.theta, host.trace = False, [60.0, 0.0, 20.0], 0.1
+    pool = ObjectArray()
+    pool.header.frame_id = 'world'
+    pool.objects.append(host)
+    pool_pub.publish(pool)
+    ee = centre - np.array([0.045, 0.0])                    # the wrist on its left face
+    odom = Odometry()
+    odom.pose.pose.position.x, odom.pose.pose.position.y = float(ee[0]), float(ee[1])
+    odom_pub.publish(odom)
+    goal = PointStamped()
+    goal.header.frame_id = 'world'
+    goal.point.x, goal.point.y = float(centre[0]), float(centre[1])
+    goal_pub.publish(goal)
+    if jam_recovery:
+        got = intents.wait_for(1, timeout=20.0,
+                               predicate=lambda m: m.reason.startswith('going round object 3'))
+        assert got[-1].mode == 0                            # MOTION, to a staging point
+        staging = np.array([got[-1].target.x, got[-1].target.y])
+        push = (centre - staging) / np.linalg.norm(centre - staging)
+        assert float(push @ np.array([1.0, 0.0])) <= np.cos(np.pi / 3.0) + 1e-6   # not jammed way
+        assert not any(m.mode == 2 for m in intents.messages)   # never UNREACHABLE
+    else:
+        got = intents.wait_for(1, timeout=20.0, predicate=lambda m: m.mode == 2)
+        assert 'inside inoperable object 3' in got[-1].reason
