@@ -36,6 +36,21 @@ def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
     return msg
 
 
+def odom_at(xy) -> Odometry:
+    """An end-effector state at world xy."""
+    msg = Odometry()
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(xy[0]), float(xy[1])
+    return msg
+
+
+def goal_at(xy) -> PointStamped:
+    """A task target at world xy."""
+    msg = PointStamped()
+    msg.header.frame_id = 'world'
+    msg.point.x, msg.point.y = float(xy[0]), float(xy[1])
+    return msg
+
+
 def path_cells(msg: Path) -> np.ndarray:
     xy = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
     return (xy - ORIGIN) / RES
@@ -75,13 +90,8 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
 
     free = np.zeros((N, N))
     map_pub.publish(cost_map_msg(free))
-    odom = Odometry()
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(START_XY[0]), float(START_XY[1])
-    odom_pub.publish(odom)
-    goal = PointStamped()
-    goal.header.frame_id = 'world'
-    goal.point.x, goal.point.y = float(GOAL_XY[0]), float(GOAL_XY[1])
-    goal_pub.publish(goal)
+    odom_pub.publish(odom_at(START_XY))
+    goal_pub.publish(goal_at(GOAL_XY))
 
     # a valid path within a second (3 s allowed for this shared, noisy 2-core machine)
     first = plans.wait_for(1, timeout=3.0, predicate=lambda m: len(m.poses) >= 2)[-1]
@@ -143,9 +153,7 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     grid = np.zeros((N, N), dtype=np.int16)
     grid[40:60, 70:90] = 100           # an inoperable object around cell (80, 50)
     map_pub.publish(cost_map_msg(grid))
-    odom = Odometry()
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(START_XY[0]), float(START_XY[1])
-    odom_pub.publish(odom)
+    odom_pub.publish(odom_at(START_XY))
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
 
@@ -195,14 +203,12 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) >= 2 and np.allclose(
         path_cells(m)[-1], [60.5, 20.5], atol=1e-6))[-1]
     assert gg.path_is_clear(grid / 100.0, path_cells(plan))
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(target[0]), float(target[1])
-    odom_pub.publish(odom)
+    odom_pub.publish(odom_at(target))
     ros_graph.wait_until(result.done, 10.0, 'the reachable goal to end')
     assert result.result().result.success and result.result().result.reason == 'reached'
 
     # a map of the wrong size is refused: the node keeps planning on the last good map
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(START_XY[0]), float(START_XY[1])
-    odom_pub.publish(odom)
+    odom_pub.publish(odom_at(START_XY))
     bad = cost_map_msg(np.zeros((N, N)))
     bad.info.width = bad.info.height = 50
     bad.data = [0] * 2500
@@ -226,13 +232,8 @@ def test_end_effector_outside_the_map_is_brought_in(ros_graph):
         ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     outside = ORIGIN + np.array([50.5, -20.0]) * RES      # in front of the cabinet
-    odom = Odometry()
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(outside[0]), float(outside[1])
-    odom_pub.publish(odom)
-    goal = PointStamped()
-    goal.header.frame_id = 'world'
-    goal.point.x, goal.point.y = float(GOAL_XY[0]), float(GOAL_XY[1])
-    goal_pub.publish(goal)
+    odom_pub.publish(odom_at(outside))
+    goal_pub.publish(goal_at(GOAL_XY))
     plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) >= 3)[-1]
     cells = path_cells(plan)
     assert np.allclose(cells[0], [50.5, -20.0], atol=1e-6)
@@ -260,9 +261,7 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
         ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     start = np.array([0.575, 0.08])    # the end effector at home
-    odom = Odometry()
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(start[0]), float(start[1])
-    odom_pub.publish(odom)
+    odom_pub.publish(odom_at(start))
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
     goal = Reach.Goal()
@@ -324,13 +323,8 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph,
     pool.objects.append(host)
     pool_pub.publish(pool)
     ee = centre - np.array([0.045, 0.0])                    # the wrist on its left face
-    odom = Odometry()
-    odom.pose.pose.position.x, odom.pose.pose.position.y = float(ee[0]), float(ee[1])
-    odom_pub.publish(odom)
-    goal = PointStamped()
-    goal.header.frame_id = 'world'
-    goal.point.x, goal.point.y = float(centre[0]), float(centre[1])
-    goal_pub.publish(goal)
+    odom_pub.publish(odom_at(ee))
+    goal_pub.publish(goal_at(centre))
     if jam_recovery:
         got = intents.wait_for(1, timeout=20.0,
                                predicate=lambda m: m.reason.startswith('going round object 3'))
