@@ -24,6 +24,7 @@ from tqdm import tqdm
 from paip_bringup.demo import fig8_scenario_file
 from paip_bringup.run_graph import add_episode_arguments, run_episode
 from paip_bringup.testing import graph_environment
+from paip_sim_bridge.scenario import TARGET_PLACEMENTS
 
 
 @dataclass(frozen=True)
@@ -34,16 +35,20 @@ class Condition:
     scenario: dict
 
 
-def conditions(experiment: str) -> list[Condition]:
+def conditions(experiment: str, target_placement: str = 'mixed') -> list[Condition]:
     """The conditions of E3 (Fig. 5), E4 (Fig. 7) and E5 (Fig. 8).
 
     In E3 and E4 every movable object is operable (inoperable_probability 0): the paper's
     variables are the object count and the fixed probability, and its stress test is "movable
     objects at zero fixed probability", so fixation is the only way an object is inoperable.
+    The paper does not say how often its targets lie inside an object: ``target_placement``
+    'mixed' (the default) puts about half of them there, 'occupied' every one it can, the case
+    Fig. 6 shows as representative (see paip_sim_bridge.scenario.TARGET_PLACEMENTS).
     """
     def generated(objects: int, fixed: float, targets: int = 1) -> dict:
         return {'object_count': objects, 'fixed_probability': fixed,
-                'inoperable_probability': 0.0, 'target_count': targets}
+                'inoperable_probability': 0.0, 'target_count': targets,
+                'target_placement': target_placement}
     if experiment == 'e3':
         return [Condition(f'objects_{n}', generated(n, 0.0)) for n in range(6, 16)]
     if experiment == 'e4':
@@ -59,7 +64,10 @@ def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
                  summary: dict) -> dict:
     """The JSON line of one episode."""
     return {'experiment': experiment, 'condition': condition.name, 'planner': planner,
-            'seed': seed, 'success': summary['success'],
+            'seed': seed,
+            # absent from older lines; None for a scenario file (E5)
+            'target_placement': condition.scenario.get('target_placement'),
+            'success': summary['success'],
             'catastrophic': summary['catastrophic'], 'outcome': summary['outcome'],
             'sim_time_s': summary['sim_time_s'], 'wall_time_s': summary['wall_time_s'],
             'replan_hz': summary['replan_hz'],
@@ -119,9 +127,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--episodes', type=int, default=10, help='episodes per condition')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--condition', action='append', help='run only these conditions')
+    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS, default='mixed',
+                        help="E3 and E4: 'occupied' puts every target inside an operable "
+                        'object where one reaches the target window (the case of Fig. 6)')
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/experiment'))
     args = parser.parse_args(argv)
-    selected = [c for c in conditions(args.experiment)
+    selected = [c for c in conditions(args.experiment, args.target_placement)
                 if not args.condition or c.name in args.condition]
     jobs = [(c, args.seed + i) for c in selected for i in range(args.episodes)]
     args.out.mkdir(parents=True, exist_ok=True)

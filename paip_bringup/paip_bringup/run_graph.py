@@ -26,7 +26,7 @@ from paip_bringup.graph import (
 
 SCENARIO_FLAGS = (('seed', int), ('object_count', int), ('fixed_probability', float),
                   ('inoperable_probability', float), ('target_count', int),
-                  ('fill_ratio', float))
+                  ('target_placement', str), ('fill_ratio', float))
 
 
 def add_episode_arguments(parser: argparse.ArgumentParser) -> None:

@@ -46,6 +46,10 @@
     inoperable_probability: 0.3
     # Targets in a generated scenario.
     target_count: 1
+    # How generated targets are drawn: 'mixed' (half the time at an operable object's centre,
+    # else anywhere) or 'occupied' (always inside an operable object where one reaches the
+    # target window, the case of Fig. 6); also used by /paip/sim/load_scenario.
+    target_placement: mixed
     # Fraction of the workspace the objects should cover; 0: the generator's default sizes.
     fill_ratio: 0.0
     # Allowed object contours.

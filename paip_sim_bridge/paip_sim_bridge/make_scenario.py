@@ -10,8 +10,8 @@ from __future__ import annotations
 import argparse
 import pathlib
 
-from paip_sim_bridge.scenario import (INOPERABLE_PROBABILITY, SHAPES, GeneratorConfig,
-                                      ScenarioError, generate)
+from paip_sim_bridge.scenario import (INOPERABLE_PROBABILITY, SHAPES, TARGET_PLACEMENTS,
+                                      GeneratorConfig, ScenarioError, generate)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,6 +25,8 @@ def main(argv: list[str] | None = None) -> int:
                         default=INOPERABLE_PROBABILITY,
                         help='chance that a movable object is inoperable in one theta component')
     parser.add_argument('--targets', type=int, default=1, help='1 to 3')
+    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS, default='mixed',
+                        help="'occupied': every target inside an operable object (Fig. 6)")
     parser.add_argument('--shapes', nargs='+', default=list(SHAPES), choices=SHAPES)
     parser.add_argument('--fill-ratio', type=float, default=0.0, help='0: default sizes')
     parser.add_argument('--out', type=pathlib.Path, required=True, help='.yaml or .json file')
@@ -33,7 +35,8 @@ def main(argv: list[str] | None = None) -> int:
         scenario = generate(GeneratorConfig(
             seed=args.seed, object_count=args.objects, fixed_probability=args.fixed_probability,
             inoperable_probability=args.inoperable_probability,
-            target_count=args.targets, shapes=tuple(args.shapes), fill_ratio=args.fill_ratio))
+            target_count=args.targets, shapes=tuple(args.shapes), fill_ratio=args.fill_ratio,
+            target_placement=args.target_placement))
     except ScenarioError as error:
         parser.error(str(error))
     args.out.parent.mkdir(parents=True, exist_ok=True)

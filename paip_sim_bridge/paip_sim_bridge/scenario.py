@@ -62,6 +62,12 @@ OPERABLE_THETA_RANGE = ((10.0, 80.0), (5.0, 60.0), (0.5, 5.0))
 # reach 60 N; it measures perception, not what the loop's 10 N arm can move).
 ESTIMATOR_THETA_RANGE = ((10.0, 350.0), (5.0, 300.0), (1.0, 15.0))
 TARGET_IN_OBJECT_PROBABILITY = 0.5
+# How targets are drawn. 'mixed' (the default): with TARGET_IN_OBJECT_PROBABILITY at the centre
+# of an operable object standing in the target window, else anywhere in the window (about half
+# of E4's targets then lie free, where the baselines need no push). 'occupied': a uniform point
+# of the window inside an operable object, the case Fig. 6 of the paper shows as representative
+# of E4 (the target occupied by a movable object, which only pushing reaches).
+TARGET_PLACEMENTS = ('mixed', 'occupied')
 SCHEMA_VERSION = 1
 MAX_FRICTION_COEFFICIENT = 8.0
 
@@ -139,6 +145,7 @@ class Scenario:
     targets: list[list[float]] = field(default_factory=list)
     fixed_probability: float = 0.0
     inoperable_probability: float = 0.0
+    target_placement: str = 'mixed'
     fill_ratio: float = 0.0
     shapes: list[str] = field(default_factory=lambda: list(SHAPES))
     schema_version: int = SCHEMA_VERSION
@@ -305,6 +312,7 @@ class GeneratorConfig:
     target_count: int = 1
     shapes: tuple[str, ...] = SHAPES
     fill_ratio: float = 0.0
+    target_placement: str = 'mixed'
     ee_height_m: float = 0.10
     workspace_min_xy: tuple[float, float] = WORKSPACE_MIN_XY
     workspace_max_xy: tuple[float, float] = WORKSPACE_MAX_XY
@@ -506,9 +514,10 @@ def _place_objects(rng: np.random.Generator, cfg: GeneratorConfig, scale: float,
 
 def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
                   objects: list[ObjectSpec]) -> list[list[float]]:
-    """1 to 3 targets in the clutter: half the time in an operable object.
+    """1 to 3 targets in the clutter, drawn as ``cfg.target_placement`` says (TARGET_PLACEMENTS).
 
-    Never in a fixed or inoperable object: only a catastrophic push could reach it.
+    Never in a fixed or inoperable object: only a catastrophic push could reach it. Where no
+    operable object reaches into the window ('occupied'), the target lies anywhere in it.
     """
     lo = np.asarray(cfg.workspace_min_xy) + [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_FRONT_M]
     hi = np.asarray(cfg.workspace_max_xy) - [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_BACK_M]
@@ -519,20 +528,47 @@ def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
     fixed = [o.footprint() for o in objects if not o.operable()]
     targets: list[list[float]] = []
     for _ in range(cfg.target_count):
-        for _ in range(1000):
-            if movable and rng.random() < TARGET_IN_OBJECT_PROBABILITY:
-                obj = movable[int(rng.integers(0, len(movable)))]
-                point = np.asarray(obj.xy) + rng.uniform(-0.01, 0.01, size=2)
-            else:
-                point = rng.uniform(lo, hi)
-            point = np.clip(point, lo, hi)
-            if not any(point_in_convex(point, f, -0.02) for f in fixed) and all(
-                    np.linalg.norm(point - np.asarray(t[:2])) > 0.05 for t in targets):
-                break
-        else:
-            raise ScenarioError('could not place the targets away from the inoperable objects')
+        point = None
+        if cfg.target_placement == 'occupied':
+            point = _occupied_point(rng, lo, hi, objects, fixed, targets)
+        if point is None:
+            point = _mixed_point(rng, lo, hi, movable, fixed, targets)
         targets.append([_r(point[0]), _r(point[1]), _r(cfg.ee_height_m)])
     return targets
+
+
+def _apart(point: np.ndarray, fixed: list[np.ndarray], targets: list[list[float]]) -> bool:
+    """2 cm clear of every fixed or inoperable footprint and 5 cm from the other targets."""
+    return not any(point_in_convex(point, f, -0.02) for f in fixed) and all(
+        np.linalg.norm(point - np.asarray(t[:2])) > 0.05 for t in targets)
+
+
+def _mixed_point(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray,
+                 movable: list[ObjectSpec], fixed: list[np.ndarray],
+                 targets: list[list[float]]) -> np.ndarray:
+    """'mixed': an operable object's centre (with TARGET_IN_OBJECT_PROBABILITY), or anywhere."""
+    for _ in range(1000):
+        if movable and rng.random() < TARGET_IN_OBJECT_PROBABILITY:
+            obj = movable[int(rng.integers(0, len(movable)))]
+            point = np.asarray(obj.xy) + rng.uniform(-0.01, 0.01, size=2)
+        else:
+            point = rng.uniform(lo, hi)
+        point = np.clip(point, lo, hi)
+        if _apart(point, fixed, targets):
+            return point
+    raise ScenarioError('could not place the targets away from the inoperable objects')
+
+
+def _occupied_point(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray,
+                    objects: list[ObjectSpec], fixed: list[np.ndarray],
+                    targets: list[list[float]]) -> np.ndarray | None:
+    """'occupied': a uniform point of the window 1 cm inside an operable object, or None."""
+    hosts = [o.footprint() for o in objects if o.operable()]
+    for _ in range(2000 if hosts else 0):
+        point = rng.uniform(lo, hi)
+        if any(point_in_convex(point, f, 0.01) for f in hosts) and _apart(point, fixed, targets):
+            return point
+    return None
 
 
 def generate(cfg: GeneratorConfig) -> Scenario:
@@ -545,6 +581,9 @@ def generate(cfg: GeneratorConfig) -> Scenario:
                                            cfg.fill_ratio)):
         raise ScenarioError('fixed_probability, inoperable_probability and fill_ratio must lie '
                             'in [0, 1]')
+    if cfg.target_placement not in TARGET_PLACEMENTS:
+        raise ScenarioError(f"target_placement must be one of {TARGET_PLACEMENTS}, got "
+                            f"'{cfg.target_placement}'")
     shapes = tuple(cfg.shapes) or SHAPES
     bad = [s for s in shapes if s not in SHAPES]
     if bad:
@@ -567,4 +606,5 @@ def generate(cfg: GeneratorConfig) -> Scenario:
                     objects=objects, targets=targets,
                     fixed_probability=_r(cfg.fixed_probability),
                     inoperable_probability=_r(cfg.inoperable_probability),
-                    fill_ratio=_r(cfg.fill_ratio), shapes=list(shapes))
+                    fill_ratio=_r(cfg.fill_ratio), shapes=list(shapes),
+                    target_placement=cfg.target_placement)

@@ -84,6 +84,11 @@ PARAMS = [
               read_only=True),
     ParamSpec('target_count', 1, 'Targets in a generated scenario.', min=1, max=3,
               read_only=True),
+    ParamSpec('target_placement', 'mixed', "How generated targets are drawn: 'mixed' (half "
+              "the time at an operable object's centre, else anywhere) or 'occupied' (always "
+              'inside an operable object where one reaches the target window, the case of '
+              'Fig. 6); also used by /paip/sim/load_scenario.',
+              choices=scenario.TARGET_PLACEMENTS, read_only=True),
     ParamSpec('fill_ratio', 0.0, 'Fraction of the workspace the objects should cover; 0: the '
               "generator's default sizes.", min=0.0, max=1.0,
               read_only=True),
@@ -185,6 +190,7 @@ class SimBridgeNode(Node):
             seed=seed, object_count=object_count, fixed_probability=fixed_probability,
             inoperable_probability=inoperable_probability,
             target_count=target_count, shapes=tuple(shapes), fill_ratio=fill_ratio,
+            target_placement=self.p.target_placement,
             ee_height_m=self.p.ee_height_m, workspace_min_xy=tuple(self.p.workspace_min_xy),
             workspace_max_xy=tuple(self.p.workspace_max_xy))
 
