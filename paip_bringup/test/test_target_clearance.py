@@ -3,8 +3,9 @@ import json
 
 import numpy as np
 
+from paip_bringup.experiments import conditions
 from paip_bringup.target_clearance import cabinet_class, main, target_class
-from paip_sim_bridge.scenario import ObjectSpec, Scenario
+from paip_sim_bridge.scenario import GeneratorConfig, ObjectSpec, Scenario, generate
 
 WRIST_M = 0.055
 
@@ -47,3 +48,14 @@ def test_the_command_counts_successes_per_class(tmp_path, capsys):
               and line.split('|')[1].strip() in ('wall', 'neighbour', 'back', 'free')]
     assert sum(int(c[2]) for c in counts) == 10       # one cabinet per E3 count, 6 to 15
     assert sum(int(c[3]) for c in counts) == 1        # one episode given
+
+
+def test_occupied_placement_classes_fewer_cabinets_free():
+    """The E4 cabinets again with every target put inside an object where one can hold it."""
+    def classes(placement: str) -> list[str]:
+        return [cabinet_class(generate(GeneratorConfig(seed=seed, **c.scenario)), WRIST_M)
+                for c in conditions('e4', placement)[:6] for seed in range(6)]
+    mixed, occupied = classes('mixed'), classes('occupied')
+    assert all(c.scenario['target_placement'] == 'occupied'
+               for c in conditions('e4', 'occupied'))
+    assert occupied.count('free') < mixed.count('free')

@@ -66,7 +66,8 @@ def test_hand_written_defaults_and_refusals():
 
 def test_generator_refuses_out_of_range_requests():
     for kw in ({'object_count': 0}, {'object_count': 16}, {'target_count': 4},
-               {'fixed_probability': 1.5}, {'shapes': ('sphere',)}):
+               {'fixed_probability': 1.5}, {'shapes': ('sphere',)},
+               {'target_placement': 'inside'}):
         with pytest.raises(sc.ScenarioError):
             make(1, **kw)
 
@@ -74,10 +75,10 @@ def test_generator_refuses_out_of_range_requests():
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), count=st.integers(1, 15),
        fixed=st.sampled_from([0.0, 0.3, 1.0]), targets=st.integers(1, 3),
-       fill=st.sampled_from([0.0, 0.4, 0.95]))
-def test_generated_scenarios_are_buildable(seed, count, fixed, targets, fill):
+       fill=st.sampled_from([0.0, 0.4, 0.95]), placement=st.sampled_from(sc.TARGET_PLACEMENTS))
+def test_generated_scenarios_are_buildable(seed, count, fixed, targets, fill, placement):
     s = make(seed, object_count=count, fixed_probability=fixed, target_count=targets,
-             fill_ratio=fill)
+             fill_ratio=fill, target_placement=placement)
     lo, hi = np.asarray(s.workspace_min_xy), np.asarray(s.workspace_max_xy)
     keepout = np.asarray(sc.HOME_KEEPOUT)
     polys = [o.footprint() for o in s.objects]
@@ -89,8 +90,9 @@ def test_generated_scenarios_are_buildable(seed, count, fixed, targets, fill):
         assert o.fixed or o.mass_kg >= 2.0 * o.theta[1] * sc.PHYSICS_DT_S
         for other in polys[i + 1:]:
             assert not sc.convex_overlap(poly, other)
-    for t in s.targets:
+    for i, t in enumerate(s.targets):
         assert t[2] == pytest.approx(0.10)
+        assert all(np.linalg.norm(np.subtract(t[:2], u[:2])) > 0.05 for u in s.targets[i + 1:])
         for o, poly in zip(s.objects, polys):
             if not o.operable():
                 assert not sc.point_in_convex(np.asarray(t[:2]), poly)
@@ -137,3 +139,31 @@ def test_operable_objects_are_pushable_by_the_arm():
         assert lo <= theta[:, i].min() and theta[:, i].max() <= hi
     # the force to start a push at the 0.05 m/s approach speed stays below the 8 N stall bound
     assert np.max(theta[:, 2] + 0.05 * theta[:, 1]) < 8.0
+
+
+def occupied_share(placement: str, object_count: int, seeds: range) -> float:
+    """Share of the targets lying 1 cm deep inside an operable object."""
+    inside = [any(sc.point_in_convex(np.asarray(t[:2]), o.footprint(), 0.01 - 1e-9)
+                  for o in s.objects if o.operable())
+              for seed in seeds
+              for s in [make(seed, object_count=object_count, fixed_probability=0.0,
+                             inoperable_probability=0.0, target_placement=placement)]
+              for t in s.targets]
+    return sum(inside) / len(inside)
+
+
+def test_occupied_placement_puts_the_targets_inside_operable_objects():
+    """'occupied' is the case of Fig. 6: no free target where an object reaches the window."""
+    assert occupied_share('occupied', 10, range(40)) == 1.0
+    # with few objects the window is often empty; 'mixed' leaves about half the targets free
+    assert occupied_share('occupied', 3, range(40)) > occupied_share('mixed', 3, range(40)) + 0.3
+    assert occupied_share('mixed', 10, range(40)) < 0.75
+
+
+def test_target_placement_changes_the_targets_only():
+    """The same seed gives the same objects, so a placement is compared on the same layout."""
+    mixed = make(11, object_count=9, fixed_probability=0.1, target_count=3)
+    occupied = make(11, object_count=9, fixed_probability=0.1, target_count=3,
+                    target_placement='occupied')
+    assert mixed.objects == occupied.objects and mixed.targets != occupied.targets
+    assert (mixed.target_placement, occupied.target_placement) == ('mixed', 'occupied')
