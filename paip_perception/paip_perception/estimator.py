@@ -12,6 +12,14 @@ Design choices (why):
   claims more confidence than its data supports.
 - Samples with |dx_dot| below a deadband are not used: at rest the friction term is anything
   in [-f, f] (static friction), so sign(dx_dot) is undefined and such samples would bias f.
+- Samples with the contact moving back towards the arm (dx_dot below minus the deadband) are
+  not used either: an object follows a retreating arm only as far as its spring pushes it,
+  so a friction-held one stays where it is while the compliant contact unloads, and those
+  samples fit a spring that is not there (E4 objects_1 seed 0 with an occupied target: after
+  3 forward pairs, pairs of a retreat at 1 to 2 N on a box standing still gave k 785 N/m with
+  its lower bound above k_max, and the target was lost as inoperable; the box's k is 48 N/m.
+  The same pairs without the retreat ones: never inoperable, [54, 21, 2.0] against the true
+  [48, 21.5, 2.4]). The model F = k dx + c dx_dot + f sign(dx_dot) is fitted on pushes.
 - Outlier rejection by innovation gating: once warm, a sample whose a-priori residual exceeds
   gate_sigma standard deviations (of the predicted residual, s^2 (lambda + phi^T P~ phi))
   is dropped. Impact spikes and contact chatter are short and large, which is what a gate
@@ -94,6 +102,7 @@ class ThetaEstimator:
         self.samples = 0
         self.rejected = 0
         self.static = 0
+        self.unloading = 0
         self._consecutive_rejections = 0
         self._stall_run = 0
         self._blocked_run = 0
@@ -163,10 +172,13 @@ class ThetaEstimator:
 
     def update(self, dx_m: float, dx_dot_m_s: float, force_n: float,
                stamp_s: float | None = None) -> str:
-        """Feed one interaction pair; return 'used', 'static' or 'rejected'."""
+        """Feed one interaction pair; return 'used', 'static', 'unloading' or 'rejected'."""
         if abs(dx_dot_m_s) < self.config.velocity_deadband_m_s:
             self.static += 1
             return 'static'
+        if dx_dot_m_s < 0.0:
+            self.unloading += 1
+            return 'unloading'
         phi = np.array([dx_m, dx_dot_m_s, np.sign(dx_dot_m_s)])
         if not self._gate(phi, force_n):
             self.rejected += 1

@@ -144,3 +144,20 @@ def test_motion_or_a_light_push_is_not_blocked():
     assert not est.stalled
     off = ThetaEstimator(EstimatorConfig(blocked_force_n=8.0, blocked_samples=0))
     assert not any(off.observe_frame(0.03, 0.0, 10.0, moved_m=0.03) for _ in range(500))
+
+
+def test_pairs_of_a_retreat_are_not_used():
+    """A friction-held box stands still while the arm backs off: the contact unloads.
+
+    The pairs the loop gave (E4 objects_1 seed 0, target occupied, box theta [48, 21.5, 2.4]):
+    three pushes, then a retreat at 1 to 2 N with dx still 1 to 3 mm. Fitted, the retreat
+    pairs give k near 800 N/m with the lower bound above k_max: the box lost as inoperable.
+    """
+    push = [(0.002006, 0.01231, 2.0834), (0.002743, 0.00604, 2.2836),
+            (0.002684, 0.00459, 2.8568)]
+    retreat = [(0.003257, -0.00904, 2.1655), (0.001257, -0.01400, 1.3633)]
+    est = ThetaEstimator()
+    assert [est.update(*p) for p in push] == ['used'] * 3
+    assert [est.update(*p) for p in retreat] == ['unloading'] * 2
+    assert est.samples == 3 and est.unloading == 2
+    assert not est.inoperable and est.cost() < 1.0
