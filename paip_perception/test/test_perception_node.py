@@ -117,11 +117,15 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
         tact_pub.publish(tactile(t, y, force))
         time.sleep(1.0 / rate)   # paced at the skin's own 240 Hz, as the bridge sends it
     try:
-        msgs = objects.wait_for(1, timeout=20.0, predicate=modelled_ok)
+        # the pool after the whole push (78 pairs of 8 frames): the first modelled snapshot
+        # comes at 31 pairs with Tr(P) 91, so the end state is what the asserts below judge
+        msgs = objects.wait_for(1, timeout=20.0, predicate=lambda m: modelled_ok(m)
+                                and m.objects[0].sample_count >= 70)
     except TimeoutError as error:
         last = [(o.state, list(np.round(o.theta, 2)), o.sample_count, round(o.trace, 2))
                 for o in objects.messages[-1].objects] if objects.messages else []
-        raise AssertionError(f'pool never modelled theta {THETA} within 10 %; last pool '
+        raise AssertionError(f'pool never modelled theta {THETA} within 10 % after the push; '
+                             f'last pool '
                              f'(state, theta, samples, trace): {last}') from error
     obj = msgs[-1].objects[0]
     assert obj.operable and 0.0 < obj.operational_cost < 1.0
