@@ -24,7 +24,7 @@ from tqdm import tqdm
 from paip_bringup.demo import fig8_scenario_file
 from paip_bringup.run_graph import add_episode_arguments, run_episode
 from paip_bringup.testing import graph_environment
-from paip_sim_bridge.scenario import TARGET_PLACEMENTS
+from paip_sim_bridge.scenario import DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS
 
 
 @dataclass(frozen=True)
@@ -35,7 +35,8 @@ class Condition:
     scenario: dict
 
 
-def conditions(experiment: str, target_placement: str = 'mixed') -> list[Condition]:
+def conditions(experiment: str,
+               target_placement: str = DEFAULT_TARGET_PLACEMENT) -> list[Condition]:
     """The conditions of E3 (Fig. 5), E4 (Fig. 7) and E5 (Fig. 8).
 
     In E3 and E4 every movable object is operable (inoperable_probability 0): the paper's
@@ -127,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--episodes', type=int, default=10, help='episodes per condition')
     parser.add_argument('--workers', type=int, default=2)
     parser.add_argument('--condition', action='append', help='run only these conditions')
-    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS, default='mixed',
+    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS,
+                        default=DEFAULT_TARGET_PLACEMENT,
                         help="E3 and E4: 'occupied' puts every target inside an operable "
                         'object where one reaches the target window (the case of Fig. 6)')
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/experiment'))

@@ -27,7 +27,8 @@ from paip_bringup.compare import episode_lines
 from paip_bringup.experiments import conditions
 from paip_planner.polygons import polyline_polygon_distance
 from paip_planner.push_direction import PushGeometry, clear_shift, room_along
-from paip_sim_bridge.scenario import TARGET_PLACEMENTS, GeneratorConfig, Scenario, generate
+from paip_sim_bridge.scenario import (DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS,
+                                      GeneratorConfig, Scenario, generate)
 
 CLASSES = ('wall', 'neighbour', 'back', 'free')   # worst first
 BACK = np.array([0.0, 1.0])                         # from the entrance towards the back wall
@@ -71,7 +72,8 @@ def load_outcomes(paths: list[pathlib.Path], planner: str) -> dict[tuple[str, in
 
 
 def report(experiment: str, seeds: range, wrist_radius_m: float,
-           outcomes: dict[tuple[str, int], list[bool]], target_placement: str = 'mixed') -> str:
+           outcomes: dict[tuple[str, int], list[bool]],
+           target_placement: str = DEFAULT_TARGET_PLACEMENT) -> str:
     """Markdown: one row per cabinet outside 'back'/'free' or with a failure, then totals."""
     rows = ['| cabinet | class | episodes (success) |', '|---|---|---|']
     totals: dict[str, list[int]] = {c: [0, 0, 0] for c in CLASSES}   # cabinets, episodes, wins
@@ -107,7 +109,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="the wrist's radius around the control point, m (the planner's "
                              'wrist_radius_m)')
     parser.add_argument('--planner', default='paip', help='whose results to count')
-    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS, default='mixed',
+    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS,
+                        default=DEFAULT_TARGET_PLACEMENT,
                         help='as given to paip experiment (the cabinets are generated again)')
     parser.add_argument('results', nargs='*', type=pathlib.Path,
                         help='episodes.jsonl files or folders of paip experiment')

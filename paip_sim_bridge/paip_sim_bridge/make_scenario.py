@@ -10,8 +10,9 @@ from __future__ import annotations
 import argparse
 import pathlib
 
-from paip_sim_bridge.scenario import (INOPERABLE_PROBABILITY, SHAPES, TARGET_PLACEMENTS,
-                                      GeneratorConfig, ScenarioError, generate)
+from paip_sim_bridge.scenario import (DEFAULT_TARGET_PLACEMENT, INOPERABLE_PROBABILITY, SHAPES,
+                                      TARGET_PLACEMENTS, GeneratorConfig, ScenarioError,
+                                      generate)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -25,7 +26,8 @@ def main(argv: list[str] | None = None) -> int:
                         default=INOPERABLE_PROBABILITY,
                         help='chance that a movable object is inoperable in one theta component')
     parser.add_argument('--targets', type=int, default=1, help='1 to 3')
-    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS, default='mixed',
+    parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS,
+                        default=DEFAULT_TARGET_PLACEMENT,
                         help="'occupied': every target inside an operable object (Fig. 6)")
     parser.add_argument('--shapes', nargs='+', default=list(SHAPES), choices=SHAPES)
     parser.add_argument('--fill-ratio', type=float, default=0.0, help='0: default sizes')

@@ -67,7 +67,8 @@ TARGET_IN_OBJECT_PROBABILITY = 0.5
 # of E4's targets then lie free, where the baselines need no push). 'occupied': a uniform point
 # of the window inside an operable object, the case Fig. 6 of the paper shows as representative
 # of E4 (the target occupied by a movable object, which only pushing reaches).
-TARGET_PLACEMENTS = ('mixed', 'occupied')
+DEFAULT_TARGET_PLACEMENT = 'mixed'
+TARGET_PLACEMENTS = (DEFAULT_TARGET_PLACEMENT, 'occupied')
 SCHEMA_VERSION = 1
 MAX_FRICTION_COEFFICIENT = 8.0
 
@@ -145,7 +146,7 @@ class Scenario:
     targets: list[list[float]] = field(default_factory=list)
     fixed_probability: float = 0.0
     inoperable_probability: float = 0.0
-    target_placement: str = 'mixed'
+    target_placement: str = DEFAULT_TARGET_PLACEMENT
     fill_ratio: float = 0.0
     shapes: list[str] = field(default_factory=lambda: list(SHAPES))
     schema_version: int = SCHEMA_VERSION
@@ -312,7 +313,7 @@ class GeneratorConfig:
     target_count: int = 1
     shapes: tuple[str, ...] = SHAPES
     fill_ratio: float = 0.0
-    target_placement: str = 'mixed'
+    target_placement: str = DEFAULT_TARGET_PLACEMENT
     ee_height_m: float = 0.10
     workspace_min_xy: tuple[float, float] = WORKSPACE_MIN_XY
     workspace_max_xy: tuple[float, float] = WORKSPACE_MAX_XY

@@ -84,8 +84,9 @@ PARAMS = [
               read_only=True),
     ParamSpec('target_count', 1, 'Targets in a generated scenario.', min=1, max=3,
               read_only=True),
-    ParamSpec('target_placement', 'mixed', "How generated targets are drawn: 'mixed' (half "
-              "the time at an operable object's centre, else anywhere) or 'occupied' (always "
+    ParamSpec('target_placement', scenario.DEFAULT_TARGET_PLACEMENT,
+              "How generated targets are drawn: 'mixed' (half the time at an operable object's "
+              "centre, else anywhere) or 'occupied' (always "
               'inside an operable object where one reaches the target window, the case of '
               'Fig. 6); also used by /paip/sim/load_scenario.',
               choices=scenario.TARGET_PLACEMENTS, read_only=True),
