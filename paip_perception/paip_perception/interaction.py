@@ -88,6 +88,16 @@ class _Track:
     window: deque = field(default_factory=deque)
     since_block: int = 0
 
+    def clear_touch(self) -> None:
+        """Forget what the last touch gathered; the push reference (ref_point, direction) stays."""
+        self.last_dx_m = None
+        self.last_point = None
+        self.frame = None
+        self.recent.clear()
+        self.last_pair_dx_dot = 0.0
+        self.window.clear()
+        self.since_block = 0
+
 
 VELOCITY_SOURCES = ('contact', 'kinematics', 'ee_twist')
 
@@ -112,13 +122,7 @@ class InteractionTracker:
         track = self._tracks.get(object_id)
         if track is not None:
             track.in_contact = False
-            track.last_dx_m = None
-            track.last_point = None
-            track.frame = None
-            track.recent.clear()
-            track.last_pair_dx_dot = 0.0
-            track.window.clear()
-            track.since_block = 0
+            track.clear_touch()
 
     def direction(self, object_id: int) -> np.ndarray | None:
         """The object's current push direction (unit, shelf plane), if it was ever touched."""
@@ -276,10 +280,4 @@ class InteractionTracker:
             track.direction = direction
         track.in_contact = True
         track.since_onset = 0
-        track.last_dx_m = None
-        track.last_point = None
-        track.frame = None
-        track.recent.clear()
-        track.last_pair_dx_dot = 0.0
-        track.window.clear()
-        track.since_block = 0
+        track.clear_touch()

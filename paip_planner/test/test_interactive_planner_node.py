@@ -7,6 +7,7 @@ from paip_msgs.msg import InteractionObject, MotionIntent, ObjectArray, PlannerS
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
+from paip_bringup.ros_messages import occupancy_grid_msg
 from paip_planner import grid_geometry as gg
 
 pytestmark = pytest.mark.integration
@@ -26,14 +27,8 @@ SYNTHETIC = {'arm_reach_layer': False}
 
 
 def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
-    msg = OccupancyGrid()
-    msg.header.frame_id = 'world'
-    msg.info.width = msg.info.height = N
-    msg.info.resolution = RES
-    msg.info.origin.position.x, msg.info.origin.position.y = float(ORIGIN[0]), float(ORIGIN[1])
-    msg.info.origin.orientation.w = 1.0
-    msg.data = values.astype(np.int8).ravel().tolist()
-    return msg
+    """The test grid (cost 0 to 100) on the test geometry."""
+    return occupancy_grid_msg(np.asarray(values, dtype=np.int8), ORIGIN, RES)
 
 
 def odom_at(xy) -> Odometry:
