@@ -33,6 +33,9 @@ REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
 FAST_DISCOVERY_PROFILE = REPO_ROOT / 'config' / 'fastdds_fast_discovery.xml'
 POLL_PERIOD_S = 0.02
 STOP_TIMEOUT_S = 10.0
+# a node's start-up until its subscriptions match, on a loaded machine (CI beside a
+# two-worker experiment: over 20 s)
+NODE_START_TIMEOUT_S = 90.0
 
 
 def executable_path(package: str, executable: str) -> pathlib.Path:

@@ -14,6 +14,7 @@ from rosgraph_msgs.msg import Clock
 from ament_index_python.packages import get_package_share_directory
 
 from paip_bringup.ros_messages import occupancy_grid_msg
+from paip_bringup.testing import NODE_START_TIMEOUT_S
 from paip_planner import grid_geometry as gg
 
 pytestmark = pytest.mark.integration
@@ -25,8 +26,6 @@ RES = 0.0055
 N = 100
 START_XY = np.array([0.575, 0.08])
 GOAL_XY = np.array([0.575, 0.50])
-# a node's start-up on a loaded machine (CI beside a two-worker experiment: over 20 s)
-START_TIMEOUT_S = 90.0
 
 
 def start_planner(graph, params: dict):
@@ -87,7 +86,7 @@ def test_model_baseline_plans_around_objects_and_gives_up_on_an_occupied_goal(ro
     goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
     start_planner(ros_graph, {'method': 'model', 'use_sim_time': True})
     for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
 
     grid = np.zeros((N, N), dtype=np.int16)
     grid[35:55, 30:60] = 40               # an operable object across the straight line
@@ -147,7 +146,7 @@ def test_simulation_baseline_rolls_out_candidates_and_avoids_a_fixed_object(ros_
     start_planner(ros_graph, {'method': 'simulation', 'sim.replan_rate_hz': 2.0,
                               'sim.candidate_count': 12, 'seed': 3})
     for topic in ('/paip/objects', '/paip/ee_odom', '/paip/goal'):
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     centre, half = np.array([0.575, 0.28]), 0.05
     pool = ObjectArray()
     pool.objects = [fixed_object(4, centre, half)]
@@ -180,7 +179,7 @@ def test_model_baseline_follows_into_a_local_minimum_then_gives_up(ros_graph):
     goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
     start_planner(ros_graph, {'method': 'model', 'use_sim_time': True, 'give_up_after_s': 1.0})
     for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     grid = np.zeros((N, N), dtype=np.int16)
     grid[60:63, 20:80] = 100              # a cup opening towards the arm
     grid[30:63, 20:23] = 100

@@ -8,6 +8,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from paip_bringup.ros_messages import occupancy_grid_msg
+from paip_bringup.testing import NODE_START_TIMEOUT_S
 from paip_planner import grid_geometry as gg
 
 pytestmark = pytest.mark.integration
@@ -17,8 +18,8 @@ ORIGIN = np.array([0.30, 0.05])
 RES = 0.0055
 N = 100
 # The node subscribes after its start-up, which solves the arm reach layer (1.5 s alone; over
-# 20 s in a CI run beside a two-worker experiment): a wait, so generous costs nothing.
-START_TIMEOUT_S = 90.0
+# 20 s in a CI run beside a two-worker experiment): a wait, so generous costs nothing
+# (NODE_START_TIMEOUT_S).
 START_XY = ORIGIN + np.array([10.5, 50.5]) * RES
 GOAL_XY = ORIGIN + np.array([90.5, 50.5]) * RES
 # Tests of the planning logic on synthetic maps use the whole grid: the arm's reach layer (which
@@ -81,7 +82,7 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
     ros_graph.start_executable('paip_planner', 'interactive_planner',
                                params={'use_sim_time': True, **SYNTHETIC})
     for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal', '/clock'):
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
 
     free = np.zeros((N, N))
     map_pub.publish(cost_map_msg(free))
@@ -146,8 +147,8 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
     node = ros_graph.start_executable('paip_planner', 'interactive_planner',
                                       params={'use_sim_time': False, **SYNTHETIC})
-    ros_graph.wait_for_subscribers('/paip/cost_map', timeout=START_TIMEOUT_S)
-    ros_graph.wait_for_subscribers('/paip/ee_odom', timeout=START_TIMEOUT_S)
+    ros_graph.wait_for_subscribers('/paip/cost_map', timeout=NODE_START_TIMEOUT_S)
+    ros_graph.wait_for_subscribers('/paip/ee_odom', timeout=NODE_START_TIMEOUT_S)
     grid = np.zeros((N, N), dtype=np.int16)
     grid[40:60, 70:90] = 100           # an inoperable object around cell (80, 50)
     map_pub.publish(cost_map_msg(grid))
@@ -227,7 +228,7 @@ def test_end_effector_outside_the_map_is_brought_in(ros_graph):
     ros_graph.start_executable('paip_planner', 'interactive_planner',
                                params={'use_sim_time': False, **SYNTHETIC})
     for topic in ('/paip/cost_map', '/paip/ee_odom', '/paip/goal'):
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     outside = ORIGIN + np.array([50.5, -20.0]) * RES      # in front of the cabinet
     odom_pub.publish(odom_at(outside))
@@ -256,7 +257,7 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
                                       params={'use_sim_time': False,
                                               'unreachable_confirm_s': 1.0})
     for topic in ('/paip/cost_map', '/paip/ee_odom'):   # odom is volatile: match first
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     start = np.array([0.575, 0.08])    # the end effector at home
     odom_pub.publish(odom_at(start))
@@ -309,7 +310,7 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph,
                                params={'use_sim_time': False, 'jam_recovery': jam_recovery,
                                        **SYNTHETIC})
     for topic in ('/paip/cost_map', '/paip/objects', '/paip/ee_odom', '/paip/goal'):
-        ros_graph.wait_for_subscribers(topic, timeout=START_TIMEOUT_S)
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     centre = ORIGIN + np.array([60.5, 50.5]) * RES
     grid = np.zeros((N, N), dtype=np.int16)
     grid[45:56, 55:66] = 100                                # the host, 6 cm square
