@@ -2,7 +2,8 @@
   ros__parameters:
     # interactive_planner
     replan_rate_hz: 50.0          # replans per second of (sim) time
-    time_limit_s: 0.012           # planning budget of one replan, s (fits the 20 ms period)
+    time_limit_s: 0.012           # time budget of one replan, sim s (fits the 20 ms period)
+    search_iterations: 600        # RRT-Connect iterations of one replan (0: time only)
     range_cells: 10.0             # RRT-Connect extension length, cells
     cost_weight: 10.0             # w in J = length + w * integral of operational cost
     free_first: true              # plan through free cells first, operable cells when needed

@@ -30,11 +30,19 @@ from paip_planner.push_direction import OccupancyView, PushGeometry, unit
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
+from paip_planner.sim_rate import SimRate
 
 PARAMS = (
     ParamSpec('replan_rate_hz', 50.0, 'Replans per second of node-clock (sim) time.',
               min=1.0, max=200.0),
-    ParamSpec('time_limit_s', 0.012, 'Planning budget of one replan, s.', min=0.001, max=1.0),
+    ParamSpec('time_limit_s', 0.012,
+              'Time budget of one replan, sim s; the search stops at this over the measured '
+              'sim-to-wall rate of the last second (sim_rate.py) at the latest.',
+              min=0.001, max=1.0),
+    ParamSpec('search_iterations', 600,
+              'RRT-Connect iterations of one replan, both tiers together (the free tier gets '
+              '40 %), so that plans depend on the map and the seed, not on the load; '
+              '0: time_limit_s alone.', min=0, max=10**7),
     ParamSpec('range_cells', 10.0, 'RRT-Connect extension length, cells.', min=0.5, max=1000.0),
     ParamSpec('cost_weight', 10.0, 'w in J = length + w * integral of operational cost.',
               min=0.0, max=1000.0),
@@ -126,7 +134,9 @@ class InteractivePlannerNode(PlannerNodeBase):
                                    seed=self.p.seed,
                                    inflation_radius_cells=(self.p.inflation_radius_m
                                                            / self.frame.resolution_m),
-                                   inflation_cost=self.p.inflation_cost)
+                                   inflation_cost=self.p.inflation_cost,
+                                   search_iterations=self.p.search_iterations or None)
+        self.sim_rate = SimRate()
         self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
@@ -218,6 +228,7 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self.progress.reset()
             t0 = time.perf_counter()
             now_s = self.get_clock().now().nanoseconds * 1e-9
+            self.sim_rate.update(now_s, t0)
             if self.planner.cost is None:   # the intent judges staging points on a map
                 self.planner.set_map(self.nogo.apply(grid))
             intent = self._intent(ee, task, objects, now_s, occupied)
@@ -268,7 +279,7 @@ class InteractivePlannerNode(PlannerNodeBase):
             goal = self.frame.to_cells(intent.target)
             if intent.mode == PERCEPTION:
                 goal = self._nearest_traversable(goal)
-            result = self.planner.plan(start, goal, self.p.time_limit_s)
+            result = self.planner.plan(start, goal, self._time_limit_s())
             intent = self.intention.planner_verdict(
                 intent, '' if result.success else result.reason, now_s)
             if intent.approach:
@@ -339,12 +350,16 @@ class InteractivePlannerNode(PlannerNodeBase):
             f'{plan.room_m * 100:.1f} cm of room there')
         return True
 
+    def _time_limit_s(self) -> float:
+        """The wall-clock cap of one replan: time_limit_s of sim time at the measured rate."""
+        return self.sim_rate.wall_budget_s(self.p.time_limit_s)
+
     def _plan_approach(self, start: np.ndarray, goal: np.ndarray):
         """A plan to the reachable cell nearest an unreachable goal (its failure otherwise)."""
         near = self.planner.nearest_reachable(start, goal)
         if near is None:
-            return self.planner.plan(start, goal, self.p.time_limit_s)
-        return self.planner.plan(start, near, self.p.time_limit_s)
+            return self.planner.plan(start, goal, self._time_limit_s())
+        return self.planner.plan(start, near, self._time_limit_s())
 
     def _nearest_traversable(self, goal: np.ndarray) -> np.ndarray:
         """The point if it lies in a map cell below cost 1, else the nearest such cell's centre.

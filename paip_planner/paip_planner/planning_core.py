@@ -9,6 +9,14 @@ How the cost enters (free space first, operable cells when needed):
 In both tiers the final path is checked exactly, cell by cell (grid_geometry), and refused if it
 touches an inoperable cell.
 
+The budget of a search is a number of RRT-Connect iterations (``search_iterations``, shared
+between the tiers as the time is), with the wall-clock limit only as a cap. A time budget alone
+made the plan depend on how busy the machine was: the same map and seed gave another path, or
+none, when other processes shared the cores (E3 runs at 0.33 and 0.09 of real time planned
+differently). With iterations the answer depends on the map, the query and the seed only, as long
+as the cap is not reached; the node scales the cap by the measured sim-to-wall rate (sim_rate.py)
+so that it is rarely reached on a loaded machine either.
+
 Why the sampled motion check cannot clip a corner here: a state is valid only when the square of
 half-width 0.25 cell around it touches no blocked cell (precomputed on a 4x finer grid, so the
 Python validity callback is one bytearray lookup and compare giving a Python bool; a bytearray
@@ -232,20 +240,48 @@ class OmplSolver:
         self.simplifier = og.PathSimplifier(space.si)
 
     def solve(self, s: np.ndarray, g: np.ndarray, budget_s: float, deadline: float,
-              cost: np.ndarray) -> tuple[np.ndarray | None, str]:
-        """(path in cell coordinates, '') or (None, why not)."""
+              cost: np.ndarray, iterations: int | None = None) -> tuple[np.ndarray | None, str]:
+        """(path in cell coordinates, '') or (None, why not).
+
+        With ``iterations`` the search stops after that many planner iterations or budget_s,
+        whichever comes first; without, after budget_s.
+        """
         ob, _, _ = ompl_modules()
         self.planner.clear()
         pdef = ob.ProblemDefinition(self.space.si)
         pdef.setStartAndGoalStates(*self.space.states(s, g))
         self.planner.setProblemDefinition(pdef)
-        self.planner.solve(budget_s)
+        if iterations is None:
+            self.planner.solve(budget_s)
+            limit = f'{budget_s:.4f} s'
+        else:
+            ptc, count = iteration_condition(iterations, time.perf_counter() + budget_s)
+            self.planner.solve(ptc)
+            limit = (f'{iterations} iterations' if count[0] > iterations
+                     else f'{budget_s:.4f} s (wall-clock cap, after {count[0]} iterations)')
         if not pdef.hasExactSolution():
-            return None, f'no exact solution within {budget_s:.4f} s'
+            return None, f'no exact solution within {limit}'
         og_path = pdef.getSolutionPath()
         if self.simplify and time.perf_counter() < deadline:
             self.simplifier.reduceVertices(og_path)
         return np.array([[st[0], st[1]] for st in og_path.getStates()], dtype=float), ''
+
+
+def iteration_condition(iterations: int, end: float):
+    """An OMPL termination condition: true after ``iterations`` checks or at perf_counter end.
+
+    RRT-Connect checks its condition once per iteration, so the count is its iterations (plus
+    one, the check that stops it). OMPL 2.0.1 binds no IterationTerminationCondition; a Python
+    callable costs about 1 us per iteration against 10 to 15 us for the iteration itself.
+    Returns the condition and the one-element list that counts the checks.
+    """
+    ob, _, _ = ompl_modules()
+    count = [0]
+
+    def done(count=count, clock=time.perf_counter) -> bool:
+        count[0] += 1
+        return count[0] > iterations or clock() >= end
+    return ob.PlannerTerminationCondition(done), count
 
 
 def rrtconnect_solver(range_cells: float):
@@ -266,7 +302,10 @@ class GridPlanner:
                  cost_aware: bool = True,
                  expected_shape: tuple[int, int] | None = None, seed: int = 0,
                  solver_factory=None, inflation_radius_cells: float = 0.0,
-                 inflation_cost: float = 0.9):
+                 inflation_cost: float = 0.9, search_iterations: int | None = None):
+        if search_iterations is not None and search_iterations < 1:
+            raise ValueError(f'search_iterations must be at least 1, got {search_iterations}')
+        self.search_iterations = search_iterations
         self.range_cells = range_cells
         self.inflation_radius_cells = inflation_radius_cells
         self.inflation_cost = inflation_cost
@@ -308,7 +347,10 @@ class GridPlanner:
         return ''
 
     def plan(self, start, goal, time_limit_s: float) -> PlanResult:
-        """Plan start -> goal (continuous cell coordinates) within time_limit_s seconds."""
+        """Plan start -> goal (continuous cell coordinates) within time_limit_s seconds.
+
+        With ``search_iterations`` set, time_limit_s is a wall-clock cap on top of it.
+        """
         t0 = time.perf_counter()
         deadline = t0 + time_limit_s
         self._limit_s = time_limit_s
@@ -332,12 +374,26 @@ class GridPlanner:
             # keep post_fraction of the budget for shortening and the exact check
             remaining = deadline - self.post_fraction * time_limit_s - time.perf_counter()
             share = self.free_fraction if index < len(tiers) - 1 else 1.0
-            result = self._plan_tier(tier, start, goal, remaining * share, deadline)
+            iterations = self._tier_iterations(index, len(tiers))
+            result = self._plan_tier(tier, start, goal, remaining * share, deadline, iterations)
             if result.success:
                 result.solve_time_s = time.perf_counter() - t0
                 return result
             reasons.append(f'{tier}: {result.reason}')
         return PlanResult(False, reason='; '.join(reasons), solve_time_s=time.perf_counter() - t0)
+
+    def _tier_iterations(self, index: int, tiers: int) -> int | None:
+        """The iteration share of tier ``index`` of ``tiers`` (None: time budget only).
+
+        free_fraction for the free tier, the rest for the operable one: a failed free search has
+        spent all of its share.
+        """
+        if self.search_iterations is None:
+            return None
+        free = max(1, round(self.free_fraction * self.search_iterations))
+        if tiers == 1:
+            return self.search_iterations
+        return free if index == 0 else max(1, self.search_iterations - free)
 
     def nearest_reachable(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """Centre of the traversable cell nearest goal in start's component (None: start blocked).
@@ -375,14 +431,17 @@ class GridPlanner:
         return np.floor(p) + 0.5
 
     def _plan_tier(self, tier: str, start: np.ndarray, goal: np.ndarray, budget_s: float,
-                   deadline: float) -> PlanResult:
+                   deadline: float, iterations: int | None = None) -> PlanResult:
         space, solver = self._tiers[tier]
         s, g = self._snap(space, start), self._snap(space, goal)
         if not (space.point_valid(s) and space.point_valid(g)):
             return PlanResult(False, reason='start or goal cell too narrow for this tier')
         if budget_s <= 0.0:
             return PlanResult(False, reason='no time left')
-        path, why = solver.solve(s, g, budget_s, deadline, self.cost)
+        if iterations is None:
+            path, why = solver.solve(s, g, budget_s, deadline, self.cost)
+        else:   # only OMPL's planners count iterations (OmplSolver)
+            path, why = solver.solve(s, g, budget_s, deadline, self.cost, iterations=iterations)
         if path is None:
             return PlanResult(False, reason=why)
         opt_deadline = deadline - self.reserve_fraction * self._limit_s

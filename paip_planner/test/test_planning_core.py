@@ -1,10 +1,13 @@
 """Planning core on maps with a known answer, and the exact-path property."""
+import time
+
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
 from paip_planner import grid_geometry as gg
 from paip_planner.maps import generate_map_set
+from paip_planner import planning_core
 from paip_planner.planning_core import GridPlanner, conservative_validity, seed_ompl
 
 LIMIT_S = 0.5  # generous: these tests check answers, not speed (benchmarks do that)
@@ -129,6 +132,54 @@ def test_seeded_planners_repeat_their_paths():
     assert all(len(path) > 0 for path in first)
     for a, b in zip(first, second):
         np.testing.assert_array_equal(a, b)
+
+
+def slowed_checker(self, slow_down_s: float = 20e-6):
+    """GridSpace._make_checker of a slower machine: the same answers, each 20 us later."""
+    fast = ORIGINAL_CHECKER(self)
+
+    def is_valid(state, fast=fast, clock=time.perf_counter) -> bool:
+        end = clock() + slow_down_s
+        while clock() < end:
+            pass
+        return fast(state)
+    return is_valid
+
+
+ORIGINAL_CHECKER = planning_core.GridSpace._make_checker
+
+
+def test_an_iteration_budget_gives_the_same_plans_on_a_slower_machine(monkeypatch):
+    """With search_iterations the plan depends on map, query and seed, not on the CPU's speed:
+    the load changed plans while the budget was wall time alone (README, E3 run 3)."""
+    maps, queries = generate_map_set(3, 6, 60, 3, min_distance_cells=30.0)
+
+    def plans():
+        seed_ompl(11)
+        planner = GridPlanner(seed=11, search_iterations=300)
+        out = []
+        for grid, qs in zip(maps, queries):
+            planner.set_map(grid)
+            for sc, sr, gc_, gr in qs.tolist():
+                out.append(planner.plan((sc + 0.5, sr + 0.5), (gc_ + 0.5, gr + 0.5), 5.0))
+        return out
+    fast = plans()
+    monkeypatch.setattr(planning_core.GridSpace, '_make_checker', slowed_checker)
+    slow = plans()
+    assert sum(len(r.path) > 2 for r in fast) >= len(fast) // 2   # real searches, not one line
+    for a, b in zip(fast, slow):
+        assert (a.success, a.tier, a.reason) == (b.success, b.tier, b.reason)
+        np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_a_search_stops_at_its_iterations_or_at_the_wall_clock_cap():
+    grid = corridor_map()
+    few = planner_for(grid, search_iterations=1).plan((5.5, 5.5), (34.5, 34.5), LIMIT_S)
+    assert not few.success and 'within 1 iterations' in few.reason
+    capped = planner_for(grid, search_iterations=10**9).plan((5.5, 5.5), (34.5, 34.5), 2e-4)
+    assert capped.success or 'wall-clock cap' in capped.reason
+    with pytest.raises(ValueError, match='search_iterations'):
+        GridPlanner(search_iterations=0)
 
 
 def test_conservative_validity_keeps_a_band_in_a_one_cell_corridor():
