@@ -95,7 +95,7 @@ baseline_planner:
       lateral_spread_m: 0.1
       path_spacing_m: 0.01
       push_weight: 5.0            # J = length + w * sum of pushed distances
-      time_budget_s: 1.5          # wall time after which no more candidates start
+      time_budget_s: 1.5          # sim s after which no more candidates start (wall: / sim rate)
       fail_if_goal_occupied: true # the paper: both baselines fail when the goal is occupied
       reuse_last_path: true
       time_step_s: 0.016666666666666666

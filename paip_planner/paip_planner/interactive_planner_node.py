@@ -30,7 +30,6 @@ from paip_planner.push_direction import OccupancyView, PushGeometry, unit
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
-from paip_planner.sim_rate import SimRate
 
 PARAMS = (
     ParamSpec('replan_rate_hz', 50.0, 'Replans per second of node-clock (sim) time.',
@@ -136,7 +135,6 @@ class InteractivePlannerNode(PlannerNodeBase):
                                                            / self.frame.resolution_m),
                                    inflation_cost=self.p.inflation_cost,
                                    search_iterations=self.p.search_iterations or None)
-        self.sim_rate = SimRate()
         self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
@@ -228,7 +226,6 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self.progress.reset()
             t0 = time.perf_counter()
             now_s = self.get_clock().now().nanoseconds * 1e-9
-            self.sim_rate.update(now_s, t0)
             if self.planner.cost is None:   # the intent judges staging points on a map
                 self.planner.set_map(self.nogo.apply(grid))
             intent = self._intent(ee, task, objects, now_s, occupied)

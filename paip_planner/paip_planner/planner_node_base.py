@@ -12,6 +12,7 @@ are stored, and its own parameters.
 from __future__ import annotations
 
 import threading
+import time
 from collections import deque
 
 import numpy as np
@@ -33,6 +34,7 @@ from paip_control.reachability import ArmClearance, clearance_on_cells
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import MOTION, UNREACHABLE, Intent
 from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
+from paip_planner.sim_rate import SimRate
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -106,6 +108,7 @@ class PlannerNodeBase(Node):
         self.replans = 0
         self.failures = 0
         self.replan_times: deque[float] = deque()
+        self.sim_rate = SimRate()   # turns sim-time budgets into wall-clock caps
 
     def _arm_reach_floor(self) -> np.ndarray:
         """Cost floor of the arm's reach: 1 where the arm's body would meet the cabinet.
@@ -272,6 +275,7 @@ class PlannerNodeBase(Node):
             woke = self.wake.wait(self.WORKER_POLL_S)  # the timeout keeps Reach alive if /clock
             if woke:                                   # stops
                 self.wake.clear()
+            self.sim_rate.update(self.get_clock().now().nanoseconds * 1e-9, time.perf_counter())
             try:
                 self._work(woke)
             except Exception as error:  # noqa: BLE001 - keep planning; say why once in a while

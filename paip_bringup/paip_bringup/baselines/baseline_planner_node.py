@@ -82,7 +82,8 @@ PARAMS = (
               min=0.001, max=0.1),
     ParamSpec('sim.push_weight', 5.0, 'J = length + w * sum of pushed distances.',
               min=0.0, max=1e6),
-    ParamSpec('sim.time_budget_s', 1.5, 'Wall time after which no more candidates start, s.',
+    ParamSpec('sim.time_budget_s', 1.5, 'Sim time after which no more candidates start, s '
+              '(a wall-clock cap at the measured sim-to-wall rate).',
               min=0.01, max=60.0),
     ParamSpec('sim.fail_if_goal_occupied', True, 'A goal inside a perceived object is '
               'unreachable (the paper: both baselines fail there).'),
@@ -296,7 +297,8 @@ class BaselinePlannerNode(PlannerNodeBase):
     def _plan_simulation(self, ee: np.ndarray, task: np.ndarray,
                          objects: list[PerceivedObject]):
         """(world path or None, success, reason, definitive failure)."""
-        result = self.sim.plan(ee, task, objects)
+        result = self.sim.plan(ee, task, objects,
+                               self.sim_rate.wall_budget_s(self.v['sim.time_budget_s']))
         self.get_logger().debug(f'simulation plan: {len(result.outcomes)} rollouts in '
                                 f'{result.solve_time_s:.3f} s')
         definitive = 'goal inside' in result.reason or 'goal outside' in result.reason

@@ -6,7 +6,9 @@ so the plan stays steady between calls), the straight line, then random B-spline
 points around it. A candidate is admissible when its rollout reaches the goal without exceeding
 the force limit, without touching an inoperable object and without the probe being stopped;
 the admissible candidate of least J = length + push_weight * (sum of object displacements) wins.
-Rolling out is the expensive part, so candidates stop at ``time_budget_s``.
+Rolling out is the expensive part, so candidates stop at ``time_budget_s`` (the node gives it
+in sim time, scaled to the wall clock by the measured sim-to-wall rate, so that a loaded
+machine does not roll out fewer candidates per sim second).
 
 Like the model-based planner (and as the paper reports for both baselines), it refuses a goal
 that lies inside a perceived object when ``fail_if_goal_occupied`` is set: it plans motions
@@ -86,16 +88,22 @@ class SimulationPlanner:
         self._last_control = None
         self._last_goal = None
 
-    def plan(self, start_xy, goal_xy, objects: list[PerceivedObject]) -> SimPlanResult:
-        """Plan start -> goal (world, m) through the perceived scene."""
+    def plan(self, start_xy, goal_xy, objects: list[PerceivedObject],
+             time_budget_s: float | None = None) -> SimPlanResult:
+        """Plan start -> goal (world, m) through the perceived scene.
+
+        ``time_budget_s`` (wall clock) replaces the configured one for this call: the node
+        passes its sim-time budget at the measured sim-to-wall rate.
+        """
         t0 = time.perf_counter()
+        budget_s = self.cfg.time_budget_s if time_budget_s is None else time_budget_s
         result = self._plan(np.asarray(start_xy, float).reshape(2),
-                            np.asarray(goal_xy, float).reshape(2), objects, t0)
+                            np.asarray(goal_xy, float).reshape(2), objects, t0, budget_s)
         result.solve_time_s = time.perf_counter() - t0
         return result
 
     def _plan(self, start: np.ndarray, goal: np.ndarray, objects: list[PerceivedObject],
-              t0: float) -> SimPlanResult:
+              t0: float, budget_s: float) -> SimPlanResult:
         cfg = self.cfg
         lo = np.asarray(cfg.rollout.workspace_min_xy, dtype=float)
         hi = np.asarray(cfg.rollout.workspace_max_xy, dtype=float)
@@ -112,7 +120,7 @@ class SimulationPlanner:
         self.world.load(objects, start)
         best = SimPlanResult(False, reason='no candidate was admissible')
         for control in self._candidates(start, goal, lo, hi):
-            if best.outcomes and time.perf_counter() - t0 > cfg.time_budget_s:
+            if best.outcomes and time.perf_counter() - t0 > budget_s:
                 break
             path = bspline.sample_polyline(control, cfg.path_spacing_m)
             outcome = self.world.rollout(path)
