@@ -189,6 +189,19 @@ def test_simulation_planner_goes_around_a_fixed_object_and_refuses_an_occupied_g
         planner.close()
 
 
+def test_a_per_call_time_budget_stops_the_candidates_after_the_first_rollout():
+    """The node passes its sim-time budget at the measured sim-to-wall rate per call; a budget
+    already spent still rolls one candidate out (a plan needs one), and no more."""
+    planner = SimulationPlanner(SimPlannerConfig(candidate_count=6), seed=1)
+    try:
+        light = PerceivedObject(1, square(0.42, 0.35))
+        assert len(planner.plan([0.575, 0.08], [0.575, 0.45], [light], 0.0).outcomes) == 1
+        planner.reset()
+        assert len(planner.plan([0.575, 0.08], [0.575, 0.45], [light], 60.0).outcomes) == 6
+    finally:
+        planner.close()
+
+
 def test_bench_baselines_command_writes_its_files(tmp_path):
     from paip_bringup.baselines import bench_baselines
     assert bench_baselines.main(['--scenarios', '2', '--candidates', '2', '--out',
