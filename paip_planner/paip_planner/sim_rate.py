@@ -2,8 +2,8 @@
 
 The planner's budget of one replan is meant in sim time (50 Hz on sim time is the contract), but
 a search can only be stopped by the wall clock. On a machine shared by many processes the sim
-runs slower than real time (E3 with 2 workers: 0.33 of real time, 0.09 beside CI), and a fixed
-wall budget then gave each replan a smaller part of a sim period than on an idle machine, so
+runs slower than real time (E3 with 2 workers: 0.33 of real time; 0.09 on slower cores), and a
+fixed wall budget then gave each replan a smaller part of a sim period than on an idle machine, so
 plans changed with the load. The wall-clock cap of a replan is therefore the sim budget divided
 by the rate measured here, over the last second of sim time.
 """
