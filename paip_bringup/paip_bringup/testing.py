@@ -143,6 +143,11 @@ class MessageCollector:
         with self._condition:
             return self.messages[-1] if self.messages else None
 
+    def snapshot(self) -> list[Any]:
+        """A copy of what was received so far: the list itself grows while a test reads it."""
+        with self._condition:
+            return list(self.messages)
+
     def clear(self) -> None:
         """Forget what was received so far."""
         with self._condition:

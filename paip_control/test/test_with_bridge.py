@@ -154,8 +154,9 @@ def test_replanning_at_50_hz_is_seamless_and_a_stale_plan_holds(ros_graph):
                           == 'plan stale')[0]
     stale_s = stamp_s(stale)
     ros_graph.wait_until(lambda: stamp_s(refs.latest) > stale_s + 0.5, 30.0, '0.5 s more')
-    stamps = np.array([stamp_s(m) for m in refs.messages])
-    points = np.array([[m.point.x, m.point.y] for m in refs.messages])
+    received = refs.snapshot()        # one copy: the subscriber keeps appending meanwhile
+    stamps = np.array([stamp_s(m) for m in received])
+    points = np.array([[m.point.x, m.point.y] for m in received])
     consecutive = np.isclose(np.diff(stamps), 1 / 240, atol=1e-6)
     steps = np.linalg.norm(np.diff(points, axis=0), axis=1)[consecutive]
     assert steps.max() <= 0.05 / 240 + 1e-6          # never faster than the speed: no jump

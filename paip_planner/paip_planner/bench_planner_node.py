@@ -129,9 +129,10 @@ def main(argv: list[str] | None = None) -> int:
                     time.sleep(args.switch_s)  # pacing of the load generator, not a wait
                     top = not top
                     bar.update(1)
-            rates = [m.replan_rate_hz for m in stats.messages[len(stats.messages) // 4:]]
-            solve = [m.solve_time_s for m in stats.messages]
-            exact = sum(m.exact for m in stats.messages)
+            received = stats.snapshot()
+            rates = [m.replan_rate_hz for m in received[len(received) // 4:]]
+            solve = [m.solve_time_s for m in received]
+            exact = sum(m.exact for m in received)
         finally:
             clock_stop.set()
             clock_thread.join(timeout=1.0)
