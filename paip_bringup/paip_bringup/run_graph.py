@@ -4,6 +4,12 @@ The graph parameter file (paip_bringup/config/paip_bringup.yaml) says how the lo
 the command-line options add the run's own choices (scenario, planner, budget, output). Both,
 over each package's defaults, become one parameter file written beside the results
 (``params.yaml``), which every node reads, so that the run can be repeated exactly.
+
+The graph joins the shell's ROS domain (``ROS_DOMAIN_ID``), as ``ros2 run`` would, so that
+``ros2 topic echo`` from the same shell sees it. Two episodes at once therefore need two
+domains (``ROS_DOMAIN_ID=61 paip graph ...``): in one, each graph reads the other's clock and
+topics (measured: "sim time went back" and a stalled lockstep). ``paip experiment`` gives
+every episode its own domain.
 """
 from __future__ import annotations
 
@@ -98,7 +104,9 @@ def scenario_from_args(args: argparse.Namespace) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``paip graph`` / ``run_graph``."""
-    parser = argparse.ArgumentParser(prog='paip graph', description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog='paip graph', description=__doc__.splitlines()[0],
+        epilog='Runs in the ROS_DOMAIN_ID of the environment: two at once need two domains.')
     add_episode_arguments(parser)
     parser.add_argument('--composed', action='store_true',
                         help='all nodes in this process on one executor')
