@@ -35,8 +35,6 @@
     # it at least 60 degrees away from the jammed way. Off: on the E3 cabinets it was aimed at
     # (scripts/e3_hard_cabinets.sh, 2026-12-16) it acted as designed and solved none (README)
     jam_recovery: false
-    max_push_extensions: 2        # a re-aimed push the wrist completed goes on this often more
-    push_extension_m: 0.05        # while its object still reaches the target: at most this, m
     theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception: jam recovery
     #                                  pushes an inoperable object again only when friction
     #                                  alone (f at the limit) makes it inoperable

@@ -89,13 +89,6 @@ PARAMS = (
               'under its push, go round that object once and push it along a direction at '
               'least 60 degrees from the jammed one (MotionIntention.recover_jam). Off: on the '
               'E3 cabinets it was aimed at it acted as designed but solved none (README).'),
-    ParamSpec('max_push_extensions', 2,
-              "Jam recovery: how often a re-aimed push whose end the wrist reached goes on, "
-              "while its object still stands within wrist_radius_m of the task target (the "
-              "room the pool and the map show for it is drawn from the object's sensed part).",
-              min=0, max=10),
-    ParamSpec('push_extension_m', 0.05,
-              'Jam recovery: the most one extension adds to the push, m.', min=0.0, max=0.3),
     ParamSpec('theta_max', [400.0, 400.0, 20.0],
               'Interaction limit [k N/m, c N s/m, f N]; must match paip_perception. Jam '
               'recovery pushes an inoperable object again only when its friction alone reaches '
@@ -169,8 +162,6 @@ class InteractivePlannerNode(PlannerNodeBase):
                              self.p.staging_tolerance_m, self.p.staging_timeout_s,
                              proactive=self.p.push_staging,
                              jam_recovery=self.p.jam_recovery,
-                             max_push_extensions=self.p.max_push_extensions,
-                             push_extension_m=self.p.push_extension_m,
                              theta_max=tuple(float(v) for v in self.p.theta_max))
 
     # --- inputs (executor thread): store the latest good value ----------------------------

@@ -83,8 +83,6 @@ class StagingConfig:
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
     holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
-    max_push_extensions: int = 2      # a re-aimed push that gave way goes on this often more
-    push_extension_m: float = 0.05    # the most one extension adds to the push leg
 
 
 def held_by_friction_only(obj: PoolObject, theta_max: tuple[float, float, float]) -> bool:
@@ -140,7 +138,6 @@ class MotionIntention:
         self._push: PushPlan | None = None
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
-        self._push_recovery, self._push_extensions = False, 0   # a re-aimed jam, extended n times
         self._push_decided: set[tuple[int, str]] = set()
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
         self.jam_note = ''   # why the last recover_jam found no push (for the node's log)
@@ -297,14 +294,12 @@ class MotionIntention:
         goal = push.staging if self._push_phase == 'staging' else push.push_end
         waited = (ctx.now_s - self._push_since_s
                   if ctx.now_s is not None and self._push_since_s is not None else 0.0)
-        arrived = bool(np.linalg.norm(ctx.ee_xy - goal) <= cfg.staging_tolerance_m)
-        if arrived or waited > cfg.staging_timeout_s:
+        if (np.linalg.norm(ctx.ee_xy - goal) <= cfg.staging_tolerance_m
+                or waited > cfg.staging_timeout_s):
             if self._push_phase == 'staging' and push.push_end is not None:
                 self._push_phase, self._push_since_s = 'pushing', ctx.now_s
                 self.staging_version += 1
                 return self._push_intent(intent, obj, push)
-            if arrived and self._extend_push(obj, push, ctx, task_target):
-                return self._push_intent(intent, obj, self._push)
             self._push = None
             return intent
         if self._push_phase == 'pushing':
@@ -315,38 +310,6 @@ class MotionIntention:
                       f'{push.room_m * 100:.1f} cm of room there, '
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
                       staging=True, avoid=push.footprint)
-
-    def _extend_push(self, obj: PoolObject, push: PushPlan, ctx: StagingContext,
-                     task_target: np.ndarray | None) -> bool:
-        """Lay a re-aimed clearing push's end further on; True when it was.
-
-        Only for a jam recovery's push (the way it goes is known to have room) whose leg the
-        wrist completed (so the object gave way: a jammed one holds the wrist back until
-        staging_timeout_s) while the object still stands within the wrist's radius of the task
-        target, at most max_push_extensions times. Why: the room of the re-aimed way is the
-        pool's and the map's, both drawn from the sensed part of the object; measured in E3
-        objects_11 seed 2 (2026-12-17): the re-aimed push moved the box 3 cm along a way with
-        more room than the 2.0 cm the map showed, ended at its push_end with the box 2.4 cm from
-        the target where the wrist needs 5.3, and the target was then given up as inside it.
-        """
-        cfg = self.staging
-        if (not self._push_recovery or self._push_purpose != 'clear' or task_target is None
-                or push.push_end is None or self._push_extensions >= cfg.max_push_extensions
-                or len(obj.footprint) < 3
-                or polyline_polygon_distance(task_target[None, :], obj.footprint)
-                >= cfg.wrist_radius_m):
-            return False
-        need = clear_shift(obj.footprint, push.direction, task_target, cfg.wrist_radius_m,
-                           cfg.geometry, cfg.push_extension_m)
-        step = min(need + cfg.staging_tolerance_m, cfg.push_extension_m)
-        end = push.push_end + step * push.direction
-        if not ctx.staging_ok(end):
-            return False
-        self._push = replace(push, push_end=end)
-        self._push_extensions += 1
-        self._push_since_s = ctx.now_s
-        self.staging_version += 1
-        return True
 
     @staticmethod
     def _push_intent(intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
@@ -474,7 +437,6 @@ class MotionIntention:
                       - rear_extent(obj.footprint, obj.centroid, plan.direction))
             plan = replace(plan, push_end=obj.centroid + travel * plan.direction)
         self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'
-        self._push_recovery, self._push_extensions = blocked_direction is not None, 0
         self._push_since_s = ctx.now_s
         self.staging_version += 1
         return True

@@ -252,8 +252,7 @@ def test_held_beside_the_target_the_holding_object_is_pushed_another_way():
     shift = float((pushing.target @ d - 0.015) + 0.055 - np.min(host.footprint @ d))
     moved = host.footprint + shift * d
     assert polyline_polygon_distance(target[None, :], moved) >= 0.055
-    cleared = PoolObject(3, 2, moved.mean(axis=0), moved, trace=0.1)
-    done = mi.update(target, path, [cleared], pushing.target, 11.0, always)
+    done = mi.update(target, path, [host], pushing.target, 11.0, always)
     assert not done.staging and np.array_equal(done.target, target)
     # once per object: a second jam is left to the episode budget
     assert mi.recover_jam(np.array([0.0, 1.0])) is None
@@ -283,59 +282,9 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way_once():
     pushing = mi.update(target, path, [host], staging.target, 1.0, always)
     assert pushing.mode == MOTION and pushing.staging
     assert np.array_equal(pushing.through, host.footprint)   # the planner may cross it now
-    # the wrist held short of the push's end (a fixed object): after the staging timeout the
-    # target is still inside it, given up
-    held = mi.update(target, path, [host], staging.target, 9.5, always)
+    # the push ends and the target is still inside it (a fixed object): given up
+    held = mi.update(target, path, [host], pushing.target, 2.0, always)
     assert held.mode == UNREACHABLE and 'inoperable object 3' in held.reason
-
-
-def test_a_re_aimed_push_that_gave_way_goes_on_until_the_wrist_fits():
-    # E3 objects_11 seed 2: the re-aimed push moved the box 3 cm, further than the room the
-    # map showed, and ended with it 2.4 cm from the target, where the wrist needs 5.3 cm
-    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
-    target, host, ee = jam_scene()
-    path = np.array([ee, target])
-    mi.update(target, path, [host], ee, 0.0, always)
-    plan = mi.recover_jam(np.array([0.0, 1.0]), 9.0)
-    d = plan.direction
-    first = mi.update(target, path, [host], plan.staging, 10.0, always)
-    assert first.staging and first.mode == MOTION
-    # the wrist reached the push's end; on the pool's view the box moved, not far enough
-    part = PoolObject(3, 2, host.centroid + 0.02 * d, host.footprint + 0.02 * d, trace=0.1)
-    assert polyline_polygon_distance(target[None, :], part.footprint) < 0.055
-    further = mi.update(target, path, [part], first.target, 12.0, always)
-    assert further.staging and 'pushing object 3' in further.reason
-    step = float((further.target - first.target) @ d)
-    assert 0.0 < step <= 0.05 + 1e-9 and np.allclose(further.target - first.target, step * d)
-    # at most max_push_extensions (2) times, then the task target again
-    third = mi.update(target, path, [part], further.target, 13.0, always)
-    assert third.staging and float((third.target - further.target) @ d) > 0.0
-    done = mi.update(target, path, [part], third.target, 14.0, always)
-    assert not done.staging and np.array_equal(done.target, target)
-
-
-def test_a_re_aimed_push_held_short_or_already_clear_is_not_extended():
-    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
-    target, host, ee = jam_scene()
-    path = np.array([ee, target])
-    mi.update(target, path, [host], ee, 0.0, always)
-    plan = mi.recover_jam(np.array([0.0, 1.0]), 9.0)
-    first = mi.update(target, path, [host], plan.staging, 10.0, always)
-    # held short of the end until the staging timeout (8 s): jammed this way too, no more
-    held = mi.update(target, path, [host], plan.staging, 18.5, always)
-    assert not held.staging
-    # a push that is not a jam recovery's (re-aimed before the push) ends at its end
-    ahead = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY))
-    walled = PoolObject(3, 2, np.array([0.55, 0.56]), box(0.55, 0.56), trace=0.1)
-    far_target = np.array([0.55, 0.58])
-    staging = ahead.update(far_target, np.array([ee, far_target]), [walled], ee, 0.0, always)
-    assert staging.staging
-    pushing = ahead.update(far_target, np.array([ee, far_target]), [walled], staging.target,
-                           1.0, always)
-    assert pushing.staging
-    end = ahead.update(far_target, np.array([ee, far_target]), [walled], pushing.target, 2.0,
-                       always)
-    assert not end.staging and first.staging
 
 
 def test_a_host_found_inoperable_away_from_the_arm_is_given_up_at_once():
