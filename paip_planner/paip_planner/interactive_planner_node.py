@@ -276,7 +276,9 @@ class InteractivePlannerNode(PlannerNodeBase):
             goal = self.frame.to_cells(intent.target)
             if intent.mode == PERCEPTION:
                 goal = self._nearest_traversable(goal)
-            result = self.planner.plan(start, goal, self._time_limit_s())
+            result = self.planner.plan_straight(start, goal) if intent.straight else None
+            if result is None or not result.success:
+                result = self.planner.plan(start, goal, self._time_limit_s())
             intent = self.intention.planner_verdict(
                 intent, '' if result.success else result.reason, now_s)
             if intent.approach:

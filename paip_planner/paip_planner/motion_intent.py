@@ -126,6 +126,7 @@ class Intent:
     avoid: np.ndarray | None = None  # footprint (world) to go round on the way to it
     through: np.ndarray | None = None  # footprint (world) of an object found inoperable that
     #                                    this push may cross (jam recovery of its host)
+    straight: bool = False  # a push leg: the straight line to target where the map allows it
 
 
 class MotionIntention:
@@ -138,6 +139,7 @@ class MotionIntention:
         self._push: PushPlan | None = None
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
+        self._push_recovery = False   # the push under way is a jam recovery's
         self._push_decided: set[tuple[int, str]] = set()
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
         self.jam_note = ''   # why the last recover_jam found no push (for the node's log)
@@ -311,13 +313,19 @@ class MotionIntention:
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
                       staging=True, avoid=push.footprint)
 
-    @staticmethod
-    def _push_intent(intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
+    def _push_intent(self, intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
+        """The push leg; a jam recovery's goes straight (``straight``).
+
+        Why: a path that curves round the object pushes it the old way (measured 2026-12-17,
+        E3 objects_11 seed 2: the planner's path from the staging point dipped 6 cm towards the
+        entrance and met the box from the front again, where it had jammed).
+        """
         d = push.direction
         return Intent(intent.mode, push.push_end.copy(), obj.id,
                       f'pushing object {obj.id} along ({d[0]:.2f}, {d[1]:.2f}) clear of the '
                       'task target', staging=True,
-                      through=None if obj.operable else obj.footprint.copy())
+                      through=None if obj.operable else obj.footprint.copy(),
+                      straight=self._push_recovery)
 
     def recover_jam(self, blocked_direction: np.ndarray,
                     now_s: float | None = None) -> PushPlan | None:
@@ -420,14 +428,26 @@ class MotionIntention:
                 return clear_shift(obj.footprint, direction, task_target, cfg.wrist_radius_m,
                                    cfg.geometry, cfg.max_push_m)
             natural = task_target - ctx.ee_xy
-        cone = None
+        cone, through = None, obj.centroid
         if blocked_direction is not None:
             natural, cone = blocked_direction, cfg.blocked_cone_rad
-        plan = choose_push(obj.id, obj.footprint, obj.centroid, natural, needed, obstacles,
+        # a jam recovery's clearing push runs through the task target and ends there: every
+        # movable object is held by a spring to where it stood (theta's k), so one pushed aside
+        # and let go slides back before the arm, coming round again, reaches the target
+        # (measured 2026-12-17, E3 objects_12 seed 1: a box pushed 5 cm sideways was back 3 cm
+        # of it 4 s later, the wrist 5.7 cm from it again; objects_11 seed 2 the same). Ending
+        # at the target, the wrist itself holds the object clear.
+        recovering = purpose == 'clear' and blocked_direction is not None
+        if recovering:
+            through = task_target
+        plan = choose_push(obj.id, obj.footprint, through, natural, needed, obstacles,
                            cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view, cone)
         if plan is None:
             return False
-        if purpose == 'clear':
+        self._push_recovery = recovering
+        if recovering:
+            plan = replace(plan, push_end=task_target.copy())
+        elif purpose == 'clear':
             # the push ends within staging_tolerance_m of push_end: lay it that much further,
             # so the object moves at least 1 cm more than it needs (measured without: E3
             # objects_11 seed 2, a jam-recovery push ended 1.4 cm short, the target still in);

@@ -382,6 +382,26 @@ class GridPlanner:
             reasons.append(f'{tier}: {result.reason}')
         return PlanResult(False, reason='; '.join(reasons), solve_time_s=time.perf_counter() - t0)
 
+    def plan_straight(self, start, goal) -> PlanResult:
+        """The straight segment start -> goal when it crosses no inoperable cell.
+
+        For a push leg, whose direction was chosen: a search may curve round the object and
+        push it another way. A failure (reason says why) leaves the choice to ``plan``.
+        """
+        t0 = time.perf_counter()
+        if self.cost is None:
+            return PlanResult(False, reason='no cost map loaded')
+        path = np.array([np.asarray(start, dtype=float).reshape(2),
+                         np.asarray(goal, dtype=float).reshape(2)])
+        for name, p in zip(('start', 'goal'), path):
+            problem = self._endpoint_problem(p)
+            if problem:
+                return PlanResult(False, reason=f'{name} {problem}',
+                                  solve_time_s=time.perf_counter() - t0)
+        result = self._finish('operable', path[0], path[1], path)
+        result.solve_time_s = time.perf_counter() - t0
+        return result
+
     def _tier_iterations(self, index: int, tiers: int) -> int | None:
         """The iteration share of tier ``index`` of ``tiers`` (None: time budget only).
 

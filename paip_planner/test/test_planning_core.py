@@ -70,6 +70,23 @@ def test_free_gap_is_preferred_over_a_shorter_operable_one():
     assert result.operational_cost == pytest.approx(0.0)
 
 
+def test_a_push_leg_goes_straight_through_operable_cells_and_never_through_inoperable():
+    grid = np.zeros((40, 40))
+    grid[15:25, 15:25] = 0.3                       # an operable object across the line
+    planner = planner_for(grid)
+    straight = planner.plan_straight((5.5, 20.5), (30.5, 20.5))
+    assert straight.success and straight.tier == 'operable'
+    np.testing.assert_allclose(straight.path, [[5.5, 20.5], [30.5, 20.5]])
+    assert straight.operational_cost == pytest.approx(0.3 * 10.0, rel=0.05)
+    # the search would go round it through free cells: a different path
+    assert planner.plan((5.5, 20.5), (30.5, 20.5), LIMIT_S).tier == 'free'
+    grid[20, 10] = 1.0                              # one inoperable cell on the line
+    planner.set_map(grid)
+    blocked = planner.plan_straight((5.5, 20.5), (30.5, 20.5))
+    assert not blocked.success and 'blocked cell' in blocked.reason
+    assert 'goal in an inoperable' in planner.plan_straight((5.5, 20.5), (10.5, 20.5)).reason
+
+
 def test_fully_blocked_wall_is_reported_not_connected():
     grid = wall_map(gap_cost=1.0)
     result = planner_for(grid).plan((5.5, 5.5), (35.5, 35.5), LIMIT_S)

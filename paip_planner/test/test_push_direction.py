@@ -4,7 +4,6 @@ import pytest
 
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
-from paip_planner.polygons import polyline_polygon_distance
 from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push, room_along,
                                          room_on_map)
 
@@ -243,15 +242,16 @@ def test_held_beside_the_target_the_holding_object_is_pushed_another_way():
     assert staging.mode == MOTION and staging.staging and staging.object_id == 3
     assert np.allclose(staging.target, plan.staging)
     assert np.array_equal(staging.avoid, host.footprint)    # going round the object
-    # at the staging point the push, clearing the wrist's radius round the target
+    # at the staging point the push: along a line through the task target, ending there, so
+    # the wrist holds the box clear (its spring would bring it back behind an arm that let go)
     pushing = mi.update(target, path, [host], plan.staging, 10.0, always)
     assert pushing.staging and pushing.avoid is None
-    # the wrist (5.5 cm) stopping within the tolerance (1.5 cm) of push_end has moved the box
-    # so far along d that the wrist fits at the target beside it
+    assert np.allclose(pushing.target, target) and pushing.straight   # no curve round it
     d = plan.direction
-    shift = float((pushing.target @ d - 0.015) + 0.055 - np.min(host.footprint @ d))
-    moved = host.footprint + shift * d
-    assert polyline_polygon_distance(target[None, :], moved) >= 0.055
+    behind = target - plan.staging
+    assert abs(behind[0] * d[1] - behind[1] * d[0]) < 1e-9 and float(behind @ d) > 0.0
+    rear = float(np.max((target - host.footprint) @ d))            # the box's face behind it
+    assert float(behind @ d) == pytest.approx(rear + GEOMETRY.clearance_m)
     done = mi.update(target, path, [host], pushing.target, 11.0, always)
     assert not done.staging and np.array_equal(done.target, target)
     # once per object: a second jam is left to the episode budget
