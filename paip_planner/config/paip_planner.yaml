@@ -32,7 +32,8 @@
     push_staging: false
     # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
     # or the target's host found inoperable under the push, go round that object once and push
-    # it at least 60 degrees away from the jammed way. Off: on the E3 cabinets it was aimed at
+    # it at least 60 degrees away from the jammed way, straight through the task target and
+    # ending there (objects spring back when let go). Off: on the E3 cabinets it was aimed at
     # (scripts/e3_hard_cabinets.sh, 2026-12-16) it acted as designed and solved none (README)
     jam_recovery: false
     theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception: jam recovery

@@ -87,8 +87,9 @@ PARAMS = (
               'When the arm is held beside the task target (no progress for '
               'progress_time_allowance_s) or the object holding the target is found inoperable '
               'under its push, go round that object once and push it along a direction at '
-              'least 60 degrees from the jammed one (MotionIntention.recover_jam). Off: on the '
-              'E3 cabinets it was aimed at it acted as designed but solved none (README).'),
+              'least 60 degrees from the jammed one, straight through the task target and '
+              'ending there (MotionIntention.recover_jam). Off: on the E3 cabinets it was aimed '
+              'at it acted as designed but solved none (README).'),
     ParamSpec('theta_max', [400.0, 400.0, 20.0],
               'Interaction limit [k N/m, c N s/m, f N]; must match paip_perception. Jam '
               'recovery pushes an inoperable object again only when its friction alone reaches '
