@@ -26,7 +26,7 @@ from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHA
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path, seed_ompl
-from paip_planner.push_direction import OccupancyView, PushGeometry, unit
+from paip_planner.push_direction import OccupancyView, PushGeometry, on_push_line, unit
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
@@ -112,6 +112,9 @@ PARAMS = (
               max=2**31 - 2),
 )
 
+
+# a push leg deflected off its line heads back to it this far ahead of the arm, m
+PUSH_LEAD_M = 0.02
 
 # cost of an inoperable object's cells on a jam-recovery push through it: passable, and the
 # dearest of the operable tier, so the push leg goes the shortest way across it
@@ -277,7 +280,7 @@ class InteractivePlannerNode(PlannerNodeBase):
             goal = self.frame.to_cells(intent.target)
             if intent.mode == PERCEPTION:
                 goal = self._nearest_traversable(goal)
-            result = self.planner.plan_straight(start, goal) if intent.straight else None
+            result = self._plan_push_line(intent, ee, start, goal)
             if result is None or not result.success:
                 result = self.planner.plan(start, goal, self._time_limit_s())
             intent = self.intention.planner_verdict(
@@ -353,6 +356,16 @@ class InteractivePlannerNode(PlannerNodeBase):
     def _time_limit_s(self) -> float:
         """The wall-clock cap of one replan: time_limit_s of sim time at the measured rate."""
         return self.sim_rate.wall_budget_s(self.p.time_limit_s)
+
+    def _plan_push_line(self, intent: Intent, ee: np.ndarray, start: np.ndarray,
+                        goal: np.ndarray):
+        """A jam recovery's push leg: back onto its line PUSH_LEAD_M ahead, then along it."""
+        if intent.push_line_from is None:
+            return None
+        via = self.frame.to_cells(on_push_line(intent.push_line_from, intent.target, ee,
+                                               PUSH_LEAD_M))
+        close = np.linalg.norm(via - start) < 0.5 or np.linalg.norm(via - goal) < 0.5
+        return self.planner.plan_straight(start, goal, None if close else via)
 
     def _plan_approach(self, start: np.ndarray, goal: np.ndarray):
         """A plan to the reachable cell nearest an unreachable goal (its failure otherwise)."""

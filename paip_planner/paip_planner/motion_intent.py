@@ -126,7 +126,8 @@ class Intent:
     avoid: np.ndarray | None = None  # footprint (world) to go round on the way to it
     through: np.ndarray | None = None  # footprint (world) of an object found inoperable that
     #                                    this push may cross (jam recovery of its host)
-    straight: bool = False  # a push leg: the straight line to target where the map allows it
+    push_line_from: np.ndarray | None = None  # a push leg kept on the line from here (world)
+    #                                           to target where the map allows it
 
 
 class MotionIntention:
@@ -314,18 +315,20 @@ class MotionIntention:
                       staging=True, avoid=push.footprint)
 
     def _push_intent(self, intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
-        """The push leg; a jam recovery's goes straight (``straight``).
+        """The push leg; a jam recovery's keeps to its line (``push_line_from``).
 
         Why: a path that curves round the object pushes it the old way (measured 2026-12-17,
         E3 objects_11 seed 2: the planner's path from the staging point dipped 6 cm towards the
-        entrance and met the box from the front again, where it had jammed).
+        entrance and met the box from the front again, where it had jammed), and so does a
+        straight one re-drawn each cycle from wherever the contact has deflected the compliant
+        arm (the same cabinet: it slid 5 cm down the box's slanted face).
         """
         d = push.direction
         return Intent(intent.mode, push.push_end.copy(), obj.id,
                       f'pushing object {obj.id} along ({d[0]:.2f}, {d[1]:.2f}) clear of the '
                       'task target', staging=True,
                       through=None if obj.operable else obj.footprint.copy(),
-                      straight=self._push_recovery)
+                      push_line_from=push.staging.copy() if self._push_recovery else None)
 
     def recover_jam(self, blocked_direction: np.ndarray,
                     now_s: float | None = None) -> PushPlan | None:

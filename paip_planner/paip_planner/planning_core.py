@@ -382,8 +382,8 @@ class GridPlanner:
             reasons.append(f'{tier}: {result.reason}')
         return PlanResult(False, reason='; '.join(reasons), solve_time_s=time.perf_counter() - t0)
 
-    def plan_straight(self, start, goal) -> PlanResult:
-        """The straight segment start -> goal when it crosses no inoperable cell.
+    def plan_straight(self, start, goal, via=None) -> PlanResult:
+        """The straight segment start -> goal (through ``via``) when it crosses no inoperable cell.
 
         For a push leg, whose direction was chosen: a search may curve round the object and
         push it another way. A failure (reason says why) leaves the choice to ``plan``.
@@ -391,14 +391,14 @@ class GridPlanner:
         t0 = time.perf_counter()
         if self.cost is None:
             return PlanResult(False, reason='no cost map loaded')
-        path = np.array([np.asarray(start, dtype=float).reshape(2),
-                         np.asarray(goal, dtype=float).reshape(2)])
-        for name, p in zip(('start', 'goal'), path):
+        points = [start] + ([] if via is None else [via]) + [goal]
+        path = np.array([np.asarray(p, dtype=float).reshape(2) for p in points])
+        for name, p in zip(('start', 'goal'), path[[0, -1]]):
             problem = self._endpoint_problem(p)
             if problem:
                 return PlanResult(False, reason=f'{name} {problem}',
                                   solve_time_s=time.perf_counter() - t0)
-        result = self._finish('operable', path[0], path[1], path)
+        result = self._finish('operable', path[0], path[-1], path)
         result.solve_time_s = time.perf_counter() - t0
         return result
 

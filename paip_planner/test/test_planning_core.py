@@ -85,6 +85,10 @@ def test_a_push_leg_goes_straight_through_operable_cells_and_never_through_inope
     blocked = planner.plan_straight((5.5, 20.5), (30.5, 20.5))
     assert not blocked.success and 'blocked cell' in blocked.reason
     assert 'goal in an inoperable' in planner.plan_straight((5.5, 20.5), (10.5, 20.5)).reason
+    # through a point back on the line, round the inoperable cell
+    via = planner.plan_straight((5.5, 15.5), (30.5, 20.5), via=(12.5, 20.5))
+    assert via.success
+    np.testing.assert_allclose(via.path, [[5.5, 15.5], [12.5, 20.5], [30.5, 20.5]])
 
 
 def test_fully_blocked_wall_is_reported_not_connected():
