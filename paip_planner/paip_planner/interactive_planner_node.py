@@ -26,7 +26,7 @@ from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHA
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path, seed_ompl
-from paip_planner.push_direction import OccupancyView, PushGeometry, on_push_line, unit
+from paip_planner.push_direction import OccupancyView, PushGeometry, unit
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
@@ -362,8 +362,8 @@ class InteractivePlannerNode(PlannerNodeBase):
         """A jam recovery's push leg: back onto its line PUSH_LEAD_M ahead, then along it."""
         if intent.push_line_from is None:
             return None
-        via = self.frame.to_cells(on_push_line(intent.push_line_from, intent.target, ee,
-                                               PUSH_LEAD_M))
+        line = np.array([intent.push_line_from, intent.target])
+        via = self.frame.to_cells(point_ahead(line, ee, PUSH_LEAD_M))
         close = np.linalg.norm(via - start) < 0.5 or np.linalg.norm(via - goal) < 0.5
         return self.planner.plan_straight(start, goal, None if close else via)
 

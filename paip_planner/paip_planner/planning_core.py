@@ -346,6 +346,16 @@ class GridPlanner:
             return 'in an inoperable cell'
         return ''
 
+    def _refused_endpoints(self, start: np.ndarray, goal: np.ndarray,
+                           t0: float) -> PlanResult | None:
+        """The failure for a start or goal outside the map or in an inoperable cell, or None."""
+        for name, p in (('start', start), ('goal', goal)):
+            problem = self._endpoint_problem(p)
+            if problem:
+                return PlanResult(False, reason=f'{name} {problem}',
+                                  solve_time_s=time.perf_counter() - t0)
+        return None
+
     def plan(self, start, goal, time_limit_s: float) -> PlanResult:
         """Plan start -> goal (continuous cell coordinates) within time_limit_s seconds.
 
@@ -358,11 +368,9 @@ class GridPlanner:
             return PlanResult(False, reason='no cost map loaded')
         start = np.asarray(start, dtype=float).reshape(2)
         goal = np.asarray(goal, dtype=float).reshape(2)
-        for name, p in (('start', start), ('goal', goal)):
-            problem = self._endpoint_problem(p)
-            if problem:
-                return PlanResult(False, reason=f'{name} {problem}',
-                                  solve_time_s=time.perf_counter() - t0)
+        refused = self._refused_endpoints(start, goal, t0)
+        if refused is not None:
+            return refused
         if not self._connected('operable', start, goal):
             return PlanResult(False, reason='no path: start and goal are not connected through '
                               'traversable cells', solve_time_s=time.perf_counter() - t0)
@@ -393,11 +401,9 @@ class GridPlanner:
             return PlanResult(False, reason='no cost map loaded')
         points = [start] + ([] if via is None else [via]) + [goal]
         path = np.array([np.asarray(p, dtype=float).reshape(2) for p in points])
-        for name, p in zip(('start', 'goal'), path[[0, -1]]):
-            problem = self._endpoint_problem(p)
-            if problem:
-                return PlanResult(False, reason=f'{name} {problem}',
-                                  solve_time_s=time.perf_counter() - t0)
+        refused = self._refused_endpoints(path[0], path[-1], t0)
+        if refused is not None:
+            return refused
         result = self._finish('operable', path[0], path[-1], path)
         result.solve_time_s = time.perf_counter() - t0
         return result

@@ -159,20 +159,6 @@ def rear_extent(footprint: np.ndarray, through: np.ndarray, direction: np.ndarra
     return max(0.0, float(np.max((through - footprint) @ direction)))
 
 
-def on_push_line(line_from: np.ndarray, line_to: np.ndarray, point: np.ndarray,
-                 lead_m: float) -> np.ndarray:
-    """The point lead_m on from point's nearest point on the segment, towards line_to.
-
-    Where a push leg heads next: back onto its line, and along it.
-    """
-    a, b, p = (np.asarray(v, dtype=float) for v in (line_from, line_to, point))
-    length = float(np.linalg.norm(b - a))
-    if length < 1e-9:
-        return b.copy()
-    along = float(np.clip((p - a) @ (b - a) / length + lead_m, 0.0, length))
-    return a + (b - a) * (along / length)
-
-
 def unit(vector: np.ndarray) -> np.ndarray | None:
     """The unit vector, None for a (near) zero one."""
     norm = float(np.linalg.norm(vector))

@@ -24,6 +24,15 @@ def test_point_ahead_walks_along_the_path_from_the_projection():
     np.testing.assert_allclose(point_ahead(path, np.array([9.0, 0.0]), 50.0), [10.0, 10.0])
 
 
+def test_a_deflected_push_heads_back_onto_its_line_ahead_of_the_arm():
+    # the jam-recovery push leg (interactive_planner_node._plan_push_line), world m
+    a, b = np.array([0.40, 0.42]), np.array([0.55, 0.42])
+    line = np.array([a, b])
+    np.testing.assert_allclose(point_ahead(line, np.array([0.47, 0.37]), 0.02), [0.49, 0.42])
+    np.testing.assert_allclose(point_ahead(line, np.array([0.54, 0.40]), 0.02), b)   # clamped
+    np.testing.assert_allclose(point_ahead(np.array([b, b]), np.array([0.30, 0.42]), 0.02), b)
+
+
 def test_a_no_go_mark_makes_the_planner_go_another_way():
     grid = np.zeros((30, 30))
     grid[0:12, 14:16] = 1.0

@@ -4,8 +4,8 @@ import pytest
 
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
-from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push,
-                                         on_push_line, room_along, room_on_map)
+from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push, room_along,
+                                         room_on_map)
 
 LO, HI = np.array([0.30, 0.05]), np.array([0.85, 0.60])
 GEOMETRY = PushGeometry(LO, HI)
@@ -22,14 +22,6 @@ def always(_xy) -> bool:
 
 def need(metres: float):
     return lambda _direction: metres
-
-
-def test_a_deflected_push_heads_back_onto_its_line_ahead_of_the_arm():
-    a, b = np.array([0.40, 0.42]), np.array([0.55, 0.42])
-    np.testing.assert_allclose(on_push_line(a, b, np.array([0.47, 0.37]), 0.02), [0.49, 0.42])
-    np.testing.assert_allclose(on_push_line(a, b, np.array([0.54, 0.40]), 0.02), b)   # clamped
-    np.testing.assert_allclose(on_push_line(a, b, np.array([0.30, 0.42]), 0.02), a)
-    np.testing.assert_allclose(on_push_line(b, b, np.array([0.30, 0.42]), 0.02), b)
 
 
 def test_room_is_the_gap_to_the_wall_or_the_neighbour():
