@@ -21,6 +21,14 @@ sim_bridge:
     # episode reports its wall and sim time, so the achieved real-time factor is on record.
     mode: lockstep
     real_time_factor: 1.0
+    # Every node on sim time wakes for each /clock, and rclpy's executor costs CPU per wake: at
+    # 240 Hz (every step) the clock alone woke the six nodes 1440 times per sim second. 60 Hz
+    # still gives the planner's 50 Hz timer its rate (it fires on the first /clock at or after
+    # it is due, 0 to 17 ms late) and the arm state of every skin frame stays at 120 Hz.
+    # Measured with the lean nodes (paip_bringup/paip_node.py), docs/architecture.md "Where the
+    # loop's CPU goes": 0.21 -> 0.29 of real time for the same episode.
+    clock_rate_hz: 60.0
+    ee_odom_rate_hz: 120.0
 
 episode_supervisor:
   ros__parameters:

@@ -16,7 +16,7 @@ from action_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
 from rclpy.action import ActionClient
-from rclpy.node import Node
+from paip_bringup.paip_node import PaipNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
@@ -75,7 +75,7 @@ def qos_for(transient_local: bool) -> QoSProfile:
     return qos
 
 
-class EpisodeSupervisor(Node):
+class EpisodeSupervisor(PaipNode):
     """Drives one episode through the Reach action and reports how it went."""
 
     def __init__(self) -> None:

@@ -20,7 +20,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Path
 from paip_msgs.msg import TactileArray
-from rclpy.node import Node
+from paip_bringup.paip_node import PaipNode
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -125,7 +125,7 @@ PARAMS = [
 ]
 
 
-class ImpedanceControllerNode(Node):
+class ImpedanceControllerNode(PaipNode):
     """Subscribes joint states, plan and tactile; publishes torques and diagnostics."""
 
     def __init__(self) -> None:

@@ -19,7 +19,7 @@ from nav_msgs.msg import OccupancyGrid
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_bringup.ros_messages import occupancy_grid_msg
 from paip_msgs.msg import ObjectArray
-from rclpy.node import Node
+from paip_bringup.paip_node import PaipNode
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_mapping import cost_values as cv
@@ -97,7 +97,7 @@ def _pool_objects(msg: ObjectArray) -> tuple[list[PoolObject], int]:
     return objects, dropped
 
 
-class CostMapNode(Node):
+class CostMapNode(PaipNode):
     """The `cost_map` node."""
 
     def __init__(self) -> None:

@@ -19,7 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Point32, Polygon, Pose
 from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import JointState
-from rclpy.node import Node
+from paip_bringup.paip_node import PaipNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_srvs.srv import Trigger
 
@@ -128,7 +128,7 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-class TactileEstimatorNode(Node):
+class TactileEstimatorNode(PaipNode):
     """Memory pool and observed grid from the e-skin."""
 
     def __init__(self) -> None:

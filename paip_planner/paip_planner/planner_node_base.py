@@ -21,7 +21,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from paip_msgs.action import Reach
 from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.node import Node
+from paip_bringup.paip_node import PaipNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from paip_bringup.params import ParamSpec, declare_parameters
@@ -77,7 +77,7 @@ def in_world_frame(frame_id: str, x: float, y: float) -> bool:
     return frame_id in ('', 'world') and finite(x, y)
 
 
-class PlannerNodeBase(Node):
+class PlannerNodeBase(PaipNode):
     """Inputs, Reach judgement, worker thread and outputs of a drop-in planner node.
 
     The subclass calls ``super().__init__``, builds its planner, then ``_start`` (which creates

@@ -54,6 +54,14 @@
     fill_ratio: 0.0
     # Allowed object contours.
     shapes: [box, cylinder, bottle, irregular]
+    # Rate of /clock, Hz of sim time (at most physics_hz). Every node on sim time wakes for each
+    # /clock message; a lower rate costs timer resolution (a timer fires on the first /clock at
+    # or after it is due).
+    clock_rate_hz: 240.0
+    # Rate of /paip/ee_odom, Hz of sim time (at most physics_hz; /joint_states is published every
+    # step, the controller answers each). Keep it a multiple of tactile_rate_hz so every skin
+    # frame has the arm state of its own step.
+    ee_odom_rate_hz: 240.0
     # Proximity rays of the whole skin.
     proximity_rays: 128
     # Proximity sensing range, m.

@@ -15,7 +15,7 @@ from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_msgs.msg import EpisodeStatus, ObjectArray, ProximityArray, TactileArray
 from paip_msgs.srv import LoadScenario
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
+from paip_bringup.paip_node import PaipNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -29,7 +29,13 @@ from paip_sim_bridge.episode import EpisodeConfig
 from paip_sim_bridge.world import CabinetGeometry
 
 WARN_THROTTLE_S = 2.0
+# Paced mode polls at 1 kHz to keep its steps on schedule. Lockstep steps from the command
+# callback and waits there for a step due within LOCKSTEP_POLL_S, so its timer only needs to
+# catch the time-out and the steps due later (a real-time factor below about 0.4): at 1 kHz it
+# woke 26 times per step of a loop running at 0.16 of real time, a third of the bridge's CPU
+# on the two cores the six nodes share.
 TIMER_PERIOD_S = 0.001
+LOCKSTEP_POLL_S = 0.01
 MAX_BURST_WALL_S = 0.005
 MAX_LAG_S = 0.1
 MODES = ('paced', 'lockstep')
@@ -95,6 +101,14 @@ PARAMS = [
               read_only=True),
     ParamSpec('shapes', list(scenario.SHAPES), 'Allowed object contours.',
               read_only=True),
+    ParamSpec('clock_rate_hz', 240.0, 'Rate of /clock, Hz of sim time (at most physics_hz). '
+              'Every node on sim time wakes for each /clock message; a lower rate costs timer '
+              'resolution (a timer fires on the first /clock at or after it is due).',
+              min=1.0, max=2000.0, read_only=True),
+    ParamSpec('ee_odom_rate_hz', 240.0, 'Rate of /paip/ee_odom, Hz of sim time (at most '
+              'physics_hz; /joint_states is published every step, the controller answers '
+              'each). Keep it a multiple of tactile_rate_hz so every skin frame has the arm '
+              'state of its own step.', min=1.0, max=2000.0, read_only=True),
     ParamSpec('proximity_rays', 128, 'Proximity rays of the whole skin.', min=8, max=1024,
               read_only=True),
     ParamSpec('proximity_range_m', 0.05, 'Proximity sensing range, m.', min=0.005, max=0.5,
@@ -127,7 +141,7 @@ def _every(rate_hz: float, physics_hz: float) -> int:
     return max(1, int(round(physics_hz / rate_hz)))
 
 
-class SimBridgeNode(Node):
+class SimBridgeNode(PaipNode):
     """Publishes the arm, the skin and the ground truth; applies checked effort commands."""
 
     def __init__(self, **node_kwargs) -> None:
@@ -142,6 +156,8 @@ class SimBridgeNode(Node):
         self.create_service(LoadScenario, '/paip/sim/load_scenario', self._on_load)
         self.create_service(Trigger, '/paip/sim/reset', self._on_reset)
         hz = self.p.physics_hz
+        self._clock_every = _every(self.p.clock_rate_hz, hz)
+        self._odom_every = _every(self.p.ee_odom_rate_hz, hz)
         self._prox_every = _every(self.p.proximity_rate_hz, hz)
         self._tact_every = _every(self.p.tactile_rate_hz, hz)
         self._gt_every = _every(self.p.ground_truth_rate_hz, hz)
@@ -151,7 +167,7 @@ class SimBridgeNode(Node):
         self._published_wall = time.monotonic()
         self._pace_origin()
         self.publish_state(full=True)
-        self.timer = self.create_timer(TIMER_PERIOD_S, self._on_timer)
+        self.timer = self.create_timer(self._timer_period_s(), self._on_timer)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._on_parameters)
         self.get_logger().info(
@@ -238,9 +254,11 @@ class SimBridgeNode(Node):
         """Publish what is due at the current step (everything when ``full``)."""
         b = self.bridge
         t = messages.stamp(b.sim_time_s)
-        self.pub_clock.publish(messages.clock(t))
+        if full or b.steps % self._clock_every == 0:
+            self.pub_clock.publish(messages.clock(t))
         self.pub_joints.publish(messages.joint_state(t, b.joint_state()))
-        self.pub_odom.publish(messages.ee_odometry(t, b.ee_state()))
+        if full or b.steps % self._odom_every == 0:
+            self.pub_odom.publish(messages.ee_odometry(t, b.ee_state()))
         if full or b.steps % self._prox_every == 0:
             self.pub_prox.publish(messages.proximity(t, b.proximity()))
         if full or b.steps % self._tact_every == 0:
@@ -282,6 +300,16 @@ class SimBridgeNode(Node):
             return 1.0
         return behind
 
+    def _timer_period_s(self) -> float:
+        return LOCKSTEP_POLL_S if self.p.mode == 'lockstep' else TIMER_PERIOD_S
+
+    def _wait_s(self) -> float:
+        """Wall time until the next step is due at real_time_factor (0 when it is due)."""
+        behind = self._behind_schedule()
+        if behind >= 1.0:
+            return 0.0
+        return (1.0 - behind) / (self.p.real_time_factor * self.p.physics_hz)
+
     def _on_timer(self) -> None:
         if self.p.mode == 'lockstep':
             # Paced lockstep: an answered step waits here while the sim is ahead of real time,
@@ -318,6 +346,7 @@ class SimBridgeNode(Node):
         """Apply the run-time tunable parameters (mode and pacing); the rest are read-only."""
         for parameter in parameters:
             setattr(self.p, parameter.name, parameter.value)
+        self.timer.timer_period_ns = int(self._timer_period_s() * 1e9)
         self._pace_origin()
         self._published_wall = time.monotonic()
 
@@ -332,7 +361,9 @@ class SimBridgeNode(Node):
                                    throttle_duration_sec=WARN_THROTTLE_S)
         if self.p.mode == 'lockstep' and not self._answered:
             self._answered = True
-            if self._behind_schedule() >= 1.0:
+            wait_s = self._wait_s()
+            if wait_s <= LOCKSTEP_POLL_S:
+                time.sleep(wait_s)  # ahead of real time: the loop keeps up, nothing waits on us
                 self._step_and_publish()
             else:
                 self._step_pending = True  # the timer steps once real time catches up
