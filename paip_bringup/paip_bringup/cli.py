@@ -11,12 +11,14 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import signal
 import statistics
 import sys
 import time
 from collections.abc import Callable
 
 VERB_RESOURCE = 'paip_verbs'
+EXIT_INTERRUPTED = 130   # 128 + SIGINT, as a shell reports Ctrl-C
 
 
 # --- project verbs ---------------------------------------------------------------------------
@@ -37,11 +39,21 @@ def project_verbs() -> dict[str, tuple[str, str]]:
 
 
 def run_project_verb(target: str, argv: list[str]) -> int:
-    """Import ``module:function`` and call it with the remaining arguments."""
+    """Import ``module:function`` and call it with the remaining arguments.
+
+    SIGTERM is taken as Ctrl-C, so a verb stopped by a job runner or ``kill`` cleans up as it
+    does on Ctrl-C: `paip graph` and `paip experiment` stop the node processes they started,
+    which run in their own sessions and would otherwise be left running.
+    """
     module_name, function_name = target.split(':')
     function: Callable[[list[str]], int] = getattr(
         importlib.import_module(module_name), function_name)
-    return int(function(argv) or 0)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        return int(function(argv) or 0)
+    except KeyboardInterrupt:
+        print('paip: interrupted', file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 # --- run -------------------------------------------------------------------------------------

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from domain_coordinator import domain_id as reserve_domain_id
 from tqdm import tqdm
 
+from paip_bringup.cli import EXIT_INTERRUPTED
 from paip_bringup.demo import fig8_scenario_file
 from paip_bringup.run_graph import add_episode_arguments, run_episode
 from paip_bringup.testing import graph_environment
@@ -140,6 +141,7 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     lines: list[dict] = []
     lock = threading.Lock()
+    stop = threading.Event()
 
     def run(condition: Condition, seed: int) -> dict:
         with reserve_domain_id() as domain:
@@ -147,22 +149,31 @@ def main(argv: list[str] | None = None) -> int:
             env = dict(os.environ, **graph_environment(domain, out / 'ros_log'))
             try:
                 summary = run_episode(args, out, record=False,
-                                      scenario={**condition.scenario, 'seed': seed}, env=env)
+                                      scenario={**condition.scenario, 'seed': seed}, env=env,
+                                      stop=stop)
             except (RuntimeError, TimeoutError) as error:
                 # A crashed or hung episode counts as a failure and says why; the run goes on.
                 summary = {'success': False, 'catastrophic': False, 'outcome': f'error: {error}',
                            'sim_time_s': 0.0, 'wall_time_s': 0.0, 'replan_hz': 0.0}
         return episode_line(args.experiment, condition, args.planner, seed, summary)
 
-    with open(args.out / 'episodes.jsonl', 'w') as jsonl, \
-            ThreadPoolExecutor(max_workers=args.workers) as pool:
-        futures = [pool.submit(run, c, s) for c, s in jobs]
-        for future in tqdm(as_completed(futures), total=len(futures), desc=args.experiment):
-            line = future.result()
-            with lock:
-                lines.append(line)
-                jsonl.write(json.dumps(line) + '\n')
-                jsonl.flush()
+    pool = ThreadPoolExecutor(max_workers=args.workers)
+    try:
+        with open(args.out / 'episodes.jsonl', 'w') as jsonl:
+            futures = [pool.submit(run, c, s) for c, s in jobs]
+            for future in tqdm(as_completed(futures), total=len(futures), desc=args.experiment):
+                line = future.result()
+                with lock:
+                    lines.append(line)
+                    jsonl.write(json.dumps(line) + '\n')
+                    jsonl.flush()
+    except KeyboardInterrupt:   # Ctrl-C, or SIGTERM (paip's verbs take it as Ctrl-C)
+        stop.set()              # the running episodes stop their nodes; no new one starts
+        pool.shutdown(wait=True, cancel_futures=True)
+        print(f'paip experiment: stopped; {len(lines)} of {len(jobs)} episodes in '
+              f'{args.out / "episodes.jsonl"}', file=sys.stderr)
+        return EXIT_INTERRUPTED
+    pool.shutdown()
     (args.out / 'summary.md').write_text(summary_table(lines))
     save_plot(lines, args.out / 'success.png')
     print(summary_table(lines))

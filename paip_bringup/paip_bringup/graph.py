@@ -12,6 +12,7 @@ import os
 import pathlib
 import signal
 import subprocess
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -118,10 +119,20 @@ def ros_args(params_files: Sequence[pathlib.Path]) -> list[str]:
     return args
 
 
+class EpisodeStopped(Exception):
+    """The episode was stopped from outside (``stop`` set) before its supervisor ended it."""
+
+
 def run_separate(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path],
                  log_dir: pathlib.Path, env: dict[str, str] | None = None,
-                 wall_timeout_s: float = 3600.0) -> int:
-    """Start each node as its own process; wait for the supervisor; stop the rest (Ctrl-C)."""
+                 wall_timeout_s: float = 3600.0,
+                 stop: threading.Event | None = None) -> int:
+    """Start each node as its own process; wait for the supervisor; stop the rest (Ctrl-C).
+
+    Each node runs in its own session, so a signal to this process does not reach them: they
+    are stopped here, on the way out, whatever ended the wait (the supervisor, a crash, ``stop``
+    set by another thread, or Ctrl-C / SIGTERM in this one).
+    """
     from paip_bringup.testing import executable_path
 
     log_dir.mkdir(parents=True, exist_ok=True)
@@ -136,7 +147,7 @@ def run_separate(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path
             processes[node.name] = subprocess.Popen(
                 command, env=env, stdout=log, stderr=subprocess.STDOUT,
                 stdin=subprocess.DEVNULL, start_new_session=True)
-        return _wait_for_supervisor(processes, wall_timeout_s)
+        return _wait_for_supervisor(processes, wall_timeout_s, stop)
     finally:
         for process in processes.values():
             _stop(process)
@@ -144,10 +155,13 @@ def run_separate(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path
             log.close()
 
 
-def _wait_for_supervisor(processes: dict[str, subprocess.Popen], timeout_s: float) -> int:
+def _wait_for_supervisor(processes: dict[str, subprocess.Popen], timeout_s: float,
+                         stop: threading.Event | None = None) -> int:
     deadline = time.monotonic() + timeout_s
     supervisor = processes['episode_supervisor']
     while time.monotonic() < deadline:
+        if stop is not None and stop.is_set():
+            raise EpisodeStopped('stopped before the episode ended')
         code = supervisor.poll()
         if code is not None:
             return code

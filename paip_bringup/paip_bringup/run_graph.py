@@ -18,6 +18,7 @@ import json
 import os
 import pathlib
 import sys
+import threading
 from collections.abc import Sequence
 
 from paip_bringup.graph import (
@@ -76,8 +77,13 @@ def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,
 
 def run_episode(args: argparse.Namespace, out: pathlib.Path, record: bool,
                 scenario: dict | None = None, composed: bool = False,
-                env: dict[str, str] | None = None) -> dict:
-    """Run one episode into ``out``; return its summary (episode.json)."""
+                env: dict[str, str] | None = None,
+                stop: threading.Event | None = None) -> dict:
+    """Run one episode into ``out``; return its summary (episode.json).
+
+    ``stop`` (separate processes only): set by another thread, it ends the episode early and
+    raises graph.EpisodeStopped, the nodes stopped.
+    """
     out.mkdir(parents=True, exist_ok=True)
     nodes = graph_nodes(args.planner)
     params = effective_params(nodes, args.params_file or default_params_file(),
@@ -86,7 +92,7 @@ def run_episode(args: argparse.Namespace, out: pathlib.Path, record: bool,
     if composed:
         run_composed(nodes, params_files)
     else:
-        run_separate(nodes, params_files, out / 'logs', env=env)
+        run_separate(nodes, params_files, out / 'logs', env=env, stop=stop)
     result = out / 'episode.json'
     if not result.exists():
         raise RuntimeError(f'the episode wrote no result; see {out / "logs"}')
