@@ -147,12 +147,16 @@ def test_simulation_baseline_rolls_out_candidates_and_avoids_a_fixed_object(ros_
                               'sim.candidate_count': 12, 'seed': 3})
     for topic in ('/paip/objects', '/paip/ee_odom', '/paip/goal'):
         ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    odom_pub.publish(odom(START_XY))
+    goal_pub.publish(point(GOAL_XY))
+    # no pool yet: no plan through a scene it has not perceived (4 replan periods at 2 Hz; the
+    # straight line through the empty scene would be planned in the first one)
+    with pytest.raises(TimeoutError):
+        stats.wait_for(1, timeout=2.0)
     centre, half = np.array([0.575, 0.28]), 0.05
     pool = ObjectArray()
     pool.objects = [fixed_object(4, centre, half)]
     objects_pub.publish(pool)
-    odom_pub.publish(odom(START_XY))
-    goal_pub.publish(point(GOAL_XY))
 
     ok = stats.wait_for(1, timeout=20.0, predicate=lambda m: m.exact)[-1]
     assert ok.planner == 'simulation_bspline' and ok.solve_time_s > 0.0

@@ -104,6 +104,7 @@ class PlannerNodeBase(PaipNode):
         self.ee_xy: np.ndarray | None = None
         self.task_target: np.ndarray | None = None
         self.objects = []
+        self.pool_received = False  # an empty pool and no pool yet are not the same scene
         self.last_intent: Intent | None = None
         self.replans = 0
         self.failures = 0
@@ -220,6 +221,7 @@ class PlannerNodeBase(PaipNode):
         objects = self._objects_from_msg(msg)
         with self.lock:
             self.objects = objects
+            self.pool_received = True
 
     # --- Reach action -----------------------------------------------------------------------
     def _on_reach_goal(self, goal) -> GoalResponse:

@@ -10,7 +10,9 @@ In both tiers the final path is checked exactly, cell by cell (grid_geometry), a
 touches an inoperable cell.
 
 The budget of a search is a number of RRT-Connect iterations (``search_iterations``, shared
-between the tiers as the time is), with the wall-clock limit only as a cap. A time budget alone
+between the tiers as the time is), with the wall-clock limit only as a cap. What follows the
+search is bounded by counts too and always runs in full: OMPL's ``reduceVertices`` (one step per
+path state) and the optimiser (``max_iterations``, ``patience``). A time budget alone
 made the plan depend on how busy the machine was: the same map and seed gave another path, or
 none, when other processes shared the cores (E3 runs at 0.33 and 0.09 of real time planned
 differently). With iterations the answer depends on the map, the query and the seed only, as long
@@ -262,7 +264,9 @@ class OmplSolver:
         if not pdef.hasExactSolution():
             return None, f'no exact solution within {limit}'
         og_path = pdef.getSolutionPath()
-        if self.simplify and time.perf_counter() < deadline:
+        # counted budgets simplify in full (at most one step per state): a search that used up
+        # the wall-clock cap must not leave the raw zig-zag on a loaded machine
+        if self.simplify and (iterations is not None or time.perf_counter() < deadline):
             self.simplifier.reduceVertices(og_path)
         return np.array([[st[0], st[1]] for st in og_path.getStates()], dtype=float), ''
 
@@ -470,7 +474,10 @@ class GridPlanner:
             path, why = solver.solve(s, g, budget_s, deadline, self.cost, iterations=iterations)
         if path is None:
             return PlanResult(False, reason=why)
-        opt_deadline = deadline - self.reserve_fraction * self._limit_s
+        # with counted iterations the optimiser's own bounds (max_iterations, patience) end it,
+        # so the path does not depend on how much of the cap the search left
+        opt_deadline = (math.inf if iterations is not None
+                        else deadline - self.reserve_fraction * self._limit_s)
         shortcut = tier == 'operable' or solver.needs_shortcut
         if self.cost_aware and shortcut and time.perf_counter() < opt_deadline:
             weight = self.cost_weight if tier == 'operable' else 0.0

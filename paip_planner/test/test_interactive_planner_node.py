@@ -96,9 +96,9 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
     assert np.allclose(cells[0], [10.5, 50.5], atol=1e-6)
     assert np.allclose(cells[-1], [90.5, 50.5], atol=1e-6)
     assert first.header.frame_id == 'world' and first.poses[0].pose.position.z == 0.10
-    # a straight line on an empty map: the simplifier's work; a replan whose simplification
-    # the cycle's time limit cut short (CI beside a two-worker experiment: 10 cells) is
-    # followed by replans at 50 Hz, so the straight line may come a little later
+    # a straight line on an empty map: the simplifier's work, done in full even when the search
+    # ran past the cycle's cap (CI beside a two-worker experiment); the first plan may come from
+    # a map or odometry the node had only in part, so the straight line may follow it
     plans.wait_for(1, timeout=10.0, predicate=lambda m: len(path_cells(m)) == 2)
 
     # a wall across the straight line, with a gap at the top: the path must change and avoid it

@@ -193,6 +193,21 @@ def test_an_iteration_budget_gives_the_same_plans_on_a_slower_machine(monkeypatc
         np.testing.assert_array_equal(a.path, b.path)
 
 
+def test_a_search_past_the_wall_clock_cap_is_still_simplified(monkeypatch):
+    """On a loaded machine the search can end after the cap; the plan must still be the
+    simplified one (CI beside an experiment: the node's straight line never came)."""
+    seed_ompl(5)
+    monkeypatch.setattr(planning_core.GridSpace, '_make_checker',
+                        lambda self: slowed_checker(self, slow_down_s=200e-6))
+    planner = GridPlanner(seed=5, search_iterations=600)
+    planner.set_map(np.zeros((100, 100)))
+    t0 = time.perf_counter()
+    result = planner.plan((10.5, 50.5), (90.5, 50.5), 0.02)
+    assert time.perf_counter() - t0 > 0.02      # the cap passed during the search
+    assert result.success and result.tier == 'free'
+    np.testing.assert_array_equal(result.path, [[10.5, 50.5], [90.5, 50.5]])
+
+
 def test_a_search_stops_at_its_iterations_or_at_the_wall_clock_cap():
     grid = corridor_map()
     few = planner_for(grid, search_iterations=1).plan((5.5, 5.5), (34.5, 34.5), LIMIT_S)

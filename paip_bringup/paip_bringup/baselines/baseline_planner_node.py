@@ -246,8 +246,11 @@ class BaselinePlannerNode(PlannerNodeBase):
         with self.lock:
             values, version_now = self.grid_values, self.grid_version
             ee, task, objects = self.ee_xy, self.task_target, list(self.objects)
+            pool_received = self.pool_received
         if ee is None or task is None or (self.method == 'model' and values is None):
             return
+        if self.method == 'simulation' and not pool_received:
+            return  # rolling out before the first pool would plan through an empty scene
         if self.apf is not None and version_now != self.planned_version:
             self.apf.set_map(values)
             self.planned_version = version_now
