@@ -5,10 +5,17 @@ Each episode is one run of the whole graph, as separate processes, in its own RO
 cross-talk. Scenario seeds are ``--seed`` + episode index, so a condition's episodes are the
 same scenarios for every planner. Results: DIR/episodes.jsonl (one line per episode), and per
 condition a markdown table (DIR/summary.md) and a bar plot (DIR/success.png).
+
+DIR/experiment.json holds the settings every episode of DIR shares (experiment, planner,
+budget, stepping, target placement, the graph parameters' content), so that ``--resume`` can
+go on with a stopped run without mixing episodes run another way: it keeps every line of the
+folder that ended with a result (not an error), runs only the episodes still missing, and
+the table and plot cover the whole folder.
 """
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import pathlib
@@ -23,6 +30,7 @@ from tqdm import tqdm
 
 from paip_bringup.cli import EXIT_INTERRUPTED
 from paip_bringup.demo import fig8_scenario_file
+from paip_bringup.graph import default_params_file
 from paip_bringup.run_graph import add_episode_arguments, run_episode
 from paip_bringup.testing import graph_environment
 from paip_sim_bridge.scenario import DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS
@@ -82,6 +90,36 @@ def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
             'tactile_frames': summary.get('tactile_frames', 0)}
 
 
+def run_settings(args: argparse.Namespace) -> dict:
+    """What every episode of one output folder must share (seeds and workers may differ)."""
+    params = args.params_file or default_params_file()
+    return {'experiment': args.experiment, 'planner': args.planner, 'budget_s': args.budget,
+            'mode': args.mode, 'real_time_factor': args.real_time_factor,
+            'target_placement': args.target_placement,
+            'params_sha256': hashlib.sha256(pathlib.Path(params).read_bytes()).hexdigest()}
+
+
+def episode_key(line: dict) -> tuple[str, int]:
+    """An episode's place in a run: its condition and scenario seed."""
+    return line['condition'], int(line['seed'])
+
+
+def resumable_lines(out: pathlib.Path, settings: dict) -> list[dict]:
+    """The finished lines of out/episodes.jsonl; ValueError where out was run another way."""
+    recorded_file = out / 'experiment.json'
+    if not recorded_file.exists():
+        raise ValueError(f'{recorded_file} is missing: cannot tell how its episodes were run')
+    recorded = json.loads(recorded_file.read_text())
+    changed = sorted(k for k in settings if recorded.get(k) != settings[k])
+    if changed:
+        diff = ', '.join(f'{k}: {recorded.get(k)!r} there, {settings[k]!r} now' for k in changed)
+        raise ValueError(f'{out} was run with other settings ({diff})')
+    jsonl = out / 'episodes.jsonl'
+    lines = [json.loads(t) for t in jsonl.read_text().splitlines() if t.strip()] \
+        if jsonl.exists() else []
+    return [line for line in lines if not str(line['outcome']).startswith('error:')]
+
+
 def summary_table(lines: list[dict]) -> str:
     """Markdown: success rate, catastrophes, times and replan rate per condition."""
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
@@ -134,12 +172,25 @@ def main(argv: list[str] | None = None) -> int:
                         help="E3 and E4: 'occupied' puts every target inside an operable "
                         'object where one reaches the target window (the case of Fig. 6)')
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/experiment'))
+    parser.add_argument('--resume', action='store_true',
+                        help='keep the finished episodes already in --out (run with the same '
+                        'settings) and run only the others')
     args = parser.parse_args(argv)
     selected = [c for c in conditions(args.experiment, args.target_placement)
                 if not args.condition or c.name in args.condition]
     jobs = [(c, args.seed + i) for c in selected for i in range(args.episodes)]
+    settings = run_settings(args)
+    kept: list[dict] = []
+    if args.resume:
+        try:
+            kept = resumable_lines(args.out, settings)
+        except ValueError as error:
+            parser.error(f'--resume: {error}')
+        done = {episode_key(line) for line in kept}
+        jobs = [(c, s) for c, s in jobs if (c.name, s) not in done]
     args.out.mkdir(parents=True, exist_ok=True)
-    lines: list[dict] = []
+    (args.out / 'experiment.json').write_text(json.dumps(settings, indent=1) + '\n')
+    lines: list[dict] = list(kept)
     lock = threading.Lock()
     stop = threading.Event()
 
@@ -160,6 +211,8 @@ def main(argv: list[str] | None = None) -> int:
     pool = ThreadPoolExecutor(max_workers=args.workers)
     try:
         with open(args.out / 'episodes.jsonl', 'w') as jsonl:
+            jsonl.writelines(json.dumps(line) + '\n' for line in kept)
+            jsonl.flush()
             futures = [pool.submit(run, c, s) for c, s in jobs]
             for future in tqdm(as_completed(futures), total=len(futures), desc=args.experiment):
                 line = future.result()
@@ -170,10 +223,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:   # Ctrl-C, or SIGTERM (paip's verbs take it as Ctrl-C)
         stop.set()              # the running episodes stop their nodes; no new one starts
         pool.shutdown(wait=True, cancel_futures=True)
-        print(f'paip experiment: stopped; {len(lines)} of {len(jobs)} episodes in '
-              f'{args.out / "episodes.jsonl"}', file=sys.stderr)
+        print(f'paip experiment: stopped; {len(lines)} of {len(jobs) + len(kept)} episodes in '
+              f'{args.out / "episodes.jsonl"} (the same command with --resume goes on)',
+              file=sys.stderr)
         return EXIT_INTERRUPTED
     pool.shutdown()
+    names = [c.name for c in conditions(args.experiment, args.target_placement)]
+    lines.sort(key=lambda line: (names.index(line['condition']), int(line['seed'])))
     (args.out / 'summary.md').write_text(summary_table(lines))
     save_plot(lines, args.out / 'success.png')
     print(summary_table(lines))

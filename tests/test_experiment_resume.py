@@ -1,0 +1,41 @@
+"""`paip experiment --resume`: a stopped run goes on with the episodes it still lacks."""
+import json
+import pathlib
+import subprocess
+
+PAIP = pathlib.Path(__file__).resolve().parents[1] / 'bin' / 'paip'
+# a 2 s sim-time budget: each episode is a real graph that times out quickly
+BASE = ['experiment', 'e3', '--condition', 'objects_6', '--seed', '0', '--workers', '1',
+        '--budget', '2']
+
+
+def _paip(*args: str, timeout_s: float = 300.0) -> subprocess.CompletedProcess:
+    return subprocess.run([str(PAIP), *args], capture_output=True, text=True, timeout=timeout_s)
+
+
+def _lines(out: pathlib.Path) -> list[dict]:
+    return [json.loads(t) for t in (out / 'episodes.jsonl').read_text().splitlines()]
+
+
+def test_resume_runs_only_the_missing_episodes_and_refuses_other_settings(tmp_path):
+    out = tmp_path / 'e3'
+    first = _paip(*BASE, '--episodes', '1', '--out', str(out))
+    assert first.returncode == 0, first.stderr[-2000:]
+    [seed0] = _lines(out)
+    assert seed0['seed'] == 0 and seed0['outcome'] == 'timeout'
+    seed0_result = out / 'episodes' / 'objects_6-seed0' / 'episode.json'
+    seed0_mtime = seed0_result.stat().st_mtime_ns
+
+    resumed = _paip(*BASE, '--episodes', '2', '--resume', '--out', str(out))
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    lines = _lines(out)
+    assert [line['seed'] for line in lines] == [0, 1]
+    assert lines[0] == seed0                                  # kept, not run again
+    assert seed0_result.stat().st_mtime_ns == seed0_mtime
+    assert lines[1]['outcome'] == 'timeout' and lines[1]['sim_time_s'] >= 2.0
+    assert '| objects_6 | paip | 2 |' in (out / 'summary.md').read_text()
+
+    other = _paip(*BASE, '--episodes', '3', '--budget', '3', '--resume', '--out', str(out))
+    assert other.returncode == 2
+    assert 'budget_s: 2.0 there, 3.0 now' in other.stderr
+    assert len(_lines(out)) == 2 and not (out / 'episodes' / 'objects_6-seed2').exists()
