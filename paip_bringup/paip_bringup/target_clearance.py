@@ -10,9 +10,16 @@ by the true scenario (no robot, no ROS), worst object first:
 - ``neighbour``: an object near it meets another object first (movable, so a chain may go);
 - ``back``: every object near it clears the target pushed straight back;
 - ``free``: no object within the wrist's radius of the target.
-With results (``episodes.jsonl`` of ``paip experiment``), it counts successes per class, which is
-how the README's E3 analysis was made. Why: the loop's failures concentrate in one geometric
-class, and a user comparing planners should know how many of their cabinets belong to it.
+For the ``wall`` and ``neighbour`` cabinets it also says whether some push of one object at a
+time clears the target: a push from the entrance side (the directions of
+``PushGeometry.directions`` from sideways to straight back, none towards the entrance, which
+would need the arm behind the object), the walls and the other objects where they stand, and
+the arm assumed able to reach the object's far side (so it is a bound). Where none does, at
+least two objects have to move together, or one has to be pulled. With results
+(``episodes.jsonl`` of ``paip experiment``), it counts successes per class, which is how the
+README's E3 analysis was made.
+Why: the loop's failures concentrate in one geometric class, and a user comparing planners
+should know how many of their cabinets belong to it.
 """
 from __future__ import annotations
 
@@ -56,6 +63,28 @@ def target_class(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: floa
     return worst
 
 
+def single_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float) -> bool:
+    """Whether every object near the target clears it pushed alone from the entrance side.
+
+    Each object in its own best direction, the others where they stand (module doc).
+    """
+    geometry = PushGeometry(np.asarray(scenario.workspace_min_xy, dtype=float),
+                            np.asarray(scenario.workspace_max_xy, dtype=float))
+    footprints = [o.footprint() for o in scenario.objects]
+    angles = np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions)
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    directions = directions[directions @ BACK > -1e-9]    # sideways to straight back
+    for i, footprint in enumerate(footprints):
+        if polyline_polygon_distance(target_xy[None, :], footprint) >= wrist_radius_m:
+            continue
+        others = footprints[:i] + footprints[i + 1:]
+        if not any(room_along(footprint, d, others, geometry, MAX_PUSH_M)
+                   >= clear_shift(footprint, d, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
+                   for d in directions):
+            return False
+    return True
+
+
 def cabinet_class(scenario: Scenario, wrist_radius_m: float) -> str:
     """The worst class over the cabinet's targets."""
     return min((target_class(scenario, np.asarray(t[:2], dtype=float), wrist_radius_m)
@@ -75,8 +104,10 @@ def report(experiment: str, seeds: range, wrist_radius_m: float,
            outcomes: dict[tuple[str, int], list[bool]],
            target_placement: str = DEFAULT_TARGET_PLACEMENT) -> str:
     """Markdown: one row per cabinet outside 'back'/'free' or with a failure, then totals."""
-    rows = ['| cabinet | class | episodes (success) |', '|---|---|---|']
+    rows = ['| cabinet | class | one object at a time clears | episodes (success) |',
+            '|---|---|---|---|']
     totals: dict[str, list[int]] = {c: [0, 0, 0] for c in CLASSES}   # cabinets, episodes, wins
+    blocked = [0, 0, 0]     # cabinets no single push clears: cabinets, episodes, wins
     for condition in conditions(experiment, target_placement):
         if 'scenario_file' in condition.scenario:
             continue
@@ -89,12 +120,24 @@ def report(experiment: str, seeds: range, wrist_radius_m: float,
             total[1] += len(runs)
             total[2] += sum(runs)
             if found in ('wall', 'neighbour') or not all(runs):
+                single = 'yes'
+                if found in ('wall', 'neighbour'):
+                    single = 'yes' if all(single_pushes_clear(
+                        scenario, np.asarray(t[:2], dtype=float), wrist_radius_m)
+                        for t in scenario.targets) else 'no'
+                if single == 'no':
+                    blocked[0] += 1
+                    blocked[1] += len(runs)
+                    blocked[2] += sum(runs)
                 shown = ', '.join('yes' if r else 'no' for r in runs) or '-'
-                rows.append(f'| {condition.name} seed {seed} | {found} | {shown} |')
+                rows.append(f'| {condition.name} seed {seed} | {found} | {single} | {shown} |')
     rows += ['', '| class | cabinets | episodes | success |', '|---|---|---|---|']
     for name, (cabinets, episodes, wins) in totals.items():
         rate = f'{wins}/{episodes}' if episodes else '-'
         rows.append(f'| {name} | {cabinets} | {episodes} | {rate} |')
+    rate = f'{blocked[2]}/{blocked[1]}' if blocked[1] else '-'
+    rows.append(f'| no single push clears (of wall, neighbour) | {blocked[0]} | {blocked[1]} '
+                f'| {rate} |')
     return '\n'.join(rows) + '\n'
 
 

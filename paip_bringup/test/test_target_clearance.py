@@ -4,7 +4,7 @@ import json
 import numpy as np
 
 from paip_bringup.experiments import conditions
-from paip_bringup.target_clearance import cabinet_class, main, target_class
+from paip_bringup.target_clearance import cabinet_class, main, single_pushes_clear, target_class
 from paip_sim_bridge.scenario import GeneratorConfig, ObjectSpec, Scenario, generate
 
 WRIST_M = 0.055
@@ -28,6 +28,19 @@ def test_the_same_box_mid_shelf_clears_alone_but_not_with_a_box_behind():
     behind = Scenario(objects=[box(1, 0.55, 0.30), box(2, 0.55, 0.42)],
                       targets=[[0.55, 0.30, 0.1]])
     assert cabinet_class(behind, WRIST_M) == 'neighbour'
+
+
+def test_a_wall_box_with_room_beside_it_clears_sideways_and_not_between_two_boxes():
+    # against the back wall (no push back clears it), with the shelf free to its sides
+    target = np.array([0.55, 0.53])
+    alone = Scenario(objects=[box(1, 0.55, 0.54)], targets=[[0.55, 0.53, 0.1]])
+    assert target_class(alone, target, WRIST_M) == 'wall'
+    assert single_pushes_clear(alone, target, WRIST_M)
+    # boxes tight on both sides and the back wall: only two objects moving together make room
+    # (or a pull towards the entrance, which a push from the entrance side cannot do)
+    boxed = Scenario(objects=[box(1, 0.55, 0.54), box(2, 0.465, 0.54), box(3, 0.635, 0.54)],
+                     targets=[[0.55, 0.53, 0.1]])
+    assert not single_pushes_clear(boxed, target, WRIST_M)
 
 
 def test_the_worst_target_and_free_targets():
