@@ -3,6 +3,8 @@ import json
 import pathlib
 import subprocess
 
+import pytest
+
 PAIP = pathlib.Path(__file__).resolve().parents[1] / 'bin' / 'paip'
 # a 2 s sim-time budget: each episode is a real graph that times out quickly
 BASE = ['experiment', 'e3', '--condition', 'objects_6', '--seed', '0', '--workers', '1',
@@ -39,3 +41,20 @@ def test_resume_runs_only_the_missing_episodes_and_refuses_other_settings(tmp_pa
     assert other.returncode == 2
     assert 'budget_s: 2.0 there, 3.0 now' in other.stderr
     assert len(_lines(out)) == 2 and not (out / 'episodes' / 'objects_6-seed2').exists()
+
+
+def test_resumable_lines_drop_errors_and_cut_lines_and_refuse_an_unrecorded_folder(tmp_path,
+                                                                                   capsys):
+    from paip_bringup.experiments import resumable_lines
+
+    settings = {'experiment': 'e3', 'budget_s': 2.0}
+    assert resumable_lines(tmp_path / 'never_run', settings) == []     # a resume is a start
+    (tmp_path / 'episodes.jsonl').write_text(
+        json.dumps({'condition': 'objects_6', 'seed': 0, 'outcome': 'timeout'}) + '\n'
+        + json.dumps({'condition': 'objects_6', 'seed': 1, 'outcome': 'error: hung'}) + '\n'
+        + '{"condition": "objects_6", "se')                             # cut by a kill
+    with pytest.raises(ValueError, match='experiment.json is missing'):
+        resumable_lines(tmp_path, settings)
+    (tmp_path / 'experiment.json').write_text(json.dumps(settings))
+    assert [line['seed'] for line in resumable_lines(tmp_path, settings)] == [0]
+    assert 'episodes.jsonl:3 is not a JSON line' in capsys.readouterr().err

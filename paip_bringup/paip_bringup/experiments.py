@@ -106,17 +106,23 @@ def episode_key(line: dict) -> tuple[str, int]:
 
 def resumable_lines(out: pathlib.Path, settings: dict) -> list[dict]:
     """The finished lines of out/episodes.jsonl; ValueError where out was run another way."""
-    recorded_file = out / 'experiment.json'
+    recorded_file, jsonl = out / 'experiment.json', out / 'episodes.jsonl'
     if not recorded_file.exists():
+        if not jsonl.exists():
+            return []       # nothing run there yet: a resume is a start
         raise ValueError(f'{recorded_file} is missing: cannot tell how its episodes were run')
     recorded = json.loads(recorded_file.read_text())
     changed = sorted(k for k in settings if recorded.get(k) != settings[k])
     if changed:
         diff = ', '.join(f'{k}: {recorded.get(k)!r} there, {settings[k]!r} now' for k in changed)
         raise ValueError(f'{out} was run with other settings ({diff})')
-    jsonl = out / 'episodes.jsonl'
-    lines = [json.loads(t) for t in jsonl.read_text().splitlines() if t.strip()] \
-        if jsonl.exists() else []
+    lines = []
+    for number, text in enumerate(jsonl.read_text().splitlines() if jsonl.exists() else [], 1):
+        try:
+            lines.append(json.loads(text))
+        except ValueError:   # a line cut short by a killed run: that episode runs again
+            print(f'paip experiment: {jsonl}:{number} is not a JSON line; its episode runs '
+                  'again', file=sys.stderr)
     return [line for line in lines if not str(line['outcome']).startswith('error:')]
 
 
