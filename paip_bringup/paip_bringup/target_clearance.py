@@ -42,20 +42,24 @@ BACK = np.array([0.0, 1.0])                         # from the entrance towards 
 MAX_PUSH_M = 0.3
 
 
-def target_class(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float) -> str:
-    """The worst class over the objects within wrist_radius_m of the target (module doc)."""
+def near_target(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float):
+    """(push geometry, footprint, the other footprints) of each object the wrist would meet."""
     geometry = PushGeometry(np.asarray(scenario.workspace_min_xy, dtype=float),
                             np.asarray(scenario.workspace_max_xy, dtype=float))
     footprints = [o.footprint() for o in scenario.objects]
-    worst = 'free'
     for i, footprint in enumerate(footprints):
-        if polyline_polygon_distance(target_xy[None, :], footprint) >= wrist_radius_m:
-            continue
+        if polyline_polygon_distance(target_xy[None, :], footprint) < wrist_radius_m:
+            yield geometry, footprint, footprints[:i] + footprints[i + 1:]
+
+
+def target_class(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float) -> str:
+    """The worst class over the objects within wrist_radius_m of the target (module doc)."""
+    worst = 'free'
+    for geometry, footprint, others in near_target(scenario, target_xy, wrist_radius_m):
         need = clear_shift(footprint, BACK, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
         if room_along(footprint, BACK, [], geometry, MAX_PUSH_M) < need:
             found = 'wall'
-        elif room_along(footprint, BACK, footprints[:i] + footprints[i + 1:], geometry,
-                        MAX_PUSH_M) < need:
+        elif room_along(footprint, BACK, others, geometry, MAX_PUSH_M) < need:
             found = 'neighbour'
         else:
             found = 'back'
@@ -68,19 +72,12 @@ def single_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_
 
     Each object in its own best direction, the others where they stand (module doc).
     """
-    geometry = PushGeometry(np.asarray(scenario.workspace_min_xy, dtype=float),
-                            np.asarray(scenario.workspace_max_xy, dtype=float))
-    footprints = [o.footprint() for o in scenario.objects]
-    angles = np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions)
-    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-    directions = directions[directions @ BACK > -1e-9]    # sideways to straight back
-    for i, footprint in enumerate(footprints):
-        if polyline_polygon_distance(target_xy[None, :], footprint) >= wrist_radius_m:
-            continue
-        others = footprints[:i] + footprints[i + 1:]
+    for geometry, footprint, others in near_target(scenario, target_xy, wrist_radius_m):
+        angles = np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions)
+        directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
         if not any(room_along(footprint, d, others, geometry, MAX_PUSH_M)
                    >= clear_shift(footprint, d, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
-                   for d in directions):
+                   for d in directions[directions @ BACK > -1e-9]):   # sideways to back
             return False
     return True
 
