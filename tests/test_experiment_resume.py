@@ -58,3 +58,13 @@ def test_resumable_lines_drop_errors_and_cut_lines_and_refuse_an_unrecorded_fold
     (tmp_path / 'experiment.json').write_text(json.dumps(settings))
     assert [line['seed'] for line in resumable_lines(tmp_path, settings)] == [0]
     assert 'episodes.jsonl:3 is not a JSON line' in capsys.readouterr().err
+
+
+def test_a_missing_params_file_is_refused_before_anything_runs(tmp_path, capsys):
+    from paip_bringup.experiments import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(['e3', '--params-file', str(tmp_path / 'none.yaml'), '--out', str(tmp_path / 'o')])
+    assert exit_info.value.code == 2
+    assert 'no such file' in capsys.readouterr().err
+    assert not (tmp_path / 'o').exists()

@@ -36,11 +36,19 @@ SCENARIO_FLAGS = (('seed', int), ('object_count', int), ('fixed_probability', fl
                   ('target_placement', str), ('fill_ratio', float))
 
 
+def existing_file(text: str) -> pathlib.Path:
+    """A file that must exist (an argparse type): a clear exit 2, not a traceback later."""
+    path = pathlib.Path(text)
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f'no such file: {text}')
+    return path
+
+
 def add_episode_arguments(parser: argparse.ArgumentParser) -> None:
     """Options shared by ``paip graph``, ``paip demo`` and ``paip experiment``."""
     parser.add_argument('--planner', choices=PLANNERS, default='paip',
                         help='PaiP, or a baseline of Fig. 7 (model-based APF, simulation-based)')
-    parser.add_argument('--params-file', type=pathlib.Path, default=None,
+    parser.add_argument('--params-file', type=existing_file, default=None,
                         help='graph parameters (default: the installed paip_bringup.yaml)')
     parser.add_argument('--budget', type=float, default=None, help='sim-time budget, s')
     parser.add_argument('--mode', choices=('paced', 'lockstep'), default=None,
