@@ -16,6 +16,12 @@ from paip_bringup.stamp_guard import StampGuard  # noqa: F401 - part of this mod
 from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
 from paip_perception.workspace import Workspace
 
+# Drop reasons the message contract itself foresees: ProximityArray says readings below
+# min_range_m are not trusted, and a skin pressed against an object gives them by the
+# thousand an episode (14 s4 of E3: about 1,000, 0.1 % of the rays). They are dropped and
+# counted like the rest, but they are no fault of the sender, so the node does not warn.
+EXPECTED_DROPS = frozenset({'below_min_range'})
+
 
 def _finite(*arrays: np.ndarray) -> np.ndarray:
     """Row mask: all values finite in every array (rows along axis 0)."""
@@ -35,7 +41,8 @@ def check_proximity(stamp_s: float, unit_ids: Sequence[int], origins: Sequence[f
     Rays whose origin lies farther than reach_margin_m from the workspace cannot describe it
     and are dropped as out of workspace; their hits are not trusted either. Hits outside the
     workspace (walls, back panel) stay in the scan (they still sweep free space inside) but
-    are not marked as hits.
+    are not marked as hits. Readings in [0, min_range_m) count as ``below_min_range`` (see
+    EXPECTED_DROPS); negative ones and those beyond max_range_m as ``range_out_of_limits``.
     """
     reasons: Counter = Counter()
     origins = np.asarray(origins, dtype=float)
@@ -56,8 +63,10 @@ def check_proximity(stamp_s: float, unit_ids: Sequence[int], origins: Sequence[f
     unit = np.abs(norm - 1.0) < 0.05
     reasons['bad_direction'] += int((keep & ~unit).sum())
     keep &= unit
+    too_close = (ranges >= 0.0) & (ranges < min_range_m)
+    reasons['below_min_range'] += int((keep & too_close).sum())
     in_range = (ranges >= min_range_m) & (ranges <= max_range_m * 1.001)
-    reasons['range_out_of_limits'] += int((keep & ~in_range).sum())
+    reasons['range_out_of_limits'] += int((keep & ~in_range & ~too_close).sum())
     keep &= in_range
     near = workspace.contains(origins[:, :2], margin_m=-reach_margin_m)
     reasons['out_of_workspace'] += int((keep & ~near).sum())

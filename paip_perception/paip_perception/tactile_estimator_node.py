@@ -30,7 +30,8 @@ from paip_bringup.ros_messages import occupancy_grid_msg
 from paip_msgs.msg import InteractionObject, ObjectArray, ProximityArray, TactileArray
 from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
-from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
+from paip_perception.input_checks import (EXPECTED_DROPS, StampGuard, check_ee, check_proximity,
+                                          check_tactile)
 from paip_perception.interaction import InteractionConfig
 from paip_perception.memory_pool import PoolConfig
 from paip_perception.perception_core import ObjectView, PerceptionCore
@@ -185,14 +186,19 @@ class TactileEstimatorNode(PaipNode):
 
     # ------------------------------------------------------------------ input
     def _warn(self, topic: str, reasons: Counter) -> None:
-        """One throttled warning per topic naming what was dropped and why."""
+        """One throttled warning per topic naming what was dropped and why.
+
+        Every drop is counted (the diagnostics' ``frames_dropped``); those the message contract
+        foresees (EXPECTED_DROPS) are logged at DEBUG only, so a warning always means a fault.
+        """
         if not reasons:
             return
         self.dropped.update({f'{topic}:{k}': v for k, v in reasons.items()})
-        text = ', '.join(f'{k} x{v}' for k, v in sorted(reasons.items()))
-        self.get_logger().warn(f'{topic}: dropped {text} (totals so far: '
-                               f'{sum(self.dropped.values())})',
-                               throttle_duration_sec=self.p.warn_throttle_s)
+        faults = {k: v for k, v in reasons.items() if k not in EXPECTED_DROPS}
+        text = ', '.join(f'{k} x{v}' for k, v in sorted((faults or reasons).items()))
+        log = self.get_logger().warn if faults else self.get_logger().debug
+        log(f'{topic}: dropped {text} (totals so far: {sum(self.dropped.values())})',
+            throttle_duration_sec=self.p.warn_throttle_s)
 
     def _accept(self, topic: str, header) -> float | None:
         """Stamp and frame checks; a restart clears the pool. None means: drop."""
@@ -321,7 +327,7 @@ def to_msg(view: ObjectView) -> InteractionObject:
 
 def input_status(guards: dict[str, StampGuard], dropped: Counter, views: list[ObjectView],
                  missing_now: bool) -> DiagnosticStatus:
-    """The `tactile_estimator` status: frames per stream, missed and dropped, objects by state."""
+    """The `tactile_estimator` status: frames per stream, missed, dropped by reason, objects."""
     status = DiagnosticStatus(name='tactile_estimator', hardware_id='paip_eskin')
     status.level = DiagnosticStatus.WARN if missing_now else DiagnosticStatus.OK
     status.message = 'input frames missing' if missing_now else 'ok'
@@ -330,6 +336,8 @@ def input_status(guards: dict[str, StampGuard], dropped: Counter, views: list[Ob
         values[f'{name}_frames'] = str(guard.accepted)
         values[f'{name}_frames_missed'] = str(guard.missed)
     values['frames_dropped'] = str(sum(dropped.values()))
+    for key, count in sorted(dropped.items()):   # '<stream>:<reason>'
+        values[f'dropped_{key}'] = str(count)
     values['objects'] = str(len(views))
     for state, name in STATE_NAMES.items():
         values[f'objects_{name}'] = str(sum(view.state == state for view in views))

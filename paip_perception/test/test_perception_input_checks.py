@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from paip_perception.input_checks import StampGuard, check_ee, check_proximity, check_tactile
+from paip_perception.input_checks import (EXPECTED_DROPS, StampGuard, check_ee, check_proximity,
+                                          check_tactile)
 from paip_perception.workspace import Workspace
 
 WS = Workspace()
@@ -43,6 +44,19 @@ def test_hits_outside_workspace_are_not_hits():
     o[1] = 0.59          # hit at y = 0.62, beyond the back of the workspace
     scan, reasons = check_proximity(1.0, ids, o, d, r, 0.002, 0.05, WS)
     assert not scan.hit.any() and reasons['hit_out_of_workspace'] == 1
+
+
+def test_readings_below_min_range_are_expected_drops_and_others_are_faults():
+    """Below min_range: dropped as the contract foresees; negative or beyond max: a fault."""
+    ids, o, d, r = rays(4)
+    r[0] = 0.0        # the skin unit presses on an object
+    r[1] = 0.001      # closer than min_range
+    r[2] = -0.01      # nonsense
+    r[3] = 0.2        # beyond max_range
+    scan, reasons = check_proximity(1.0, ids, o, d, r, 0.002, 0.05, WS)
+    assert len(scan.ranges) == 0
+    assert reasons == {'below_min_range': 2, 'range_out_of_limits': 2}
+    assert 'below_min_range' in EXPECTED_DROPS and 'range_out_of_limits' not in EXPECTED_DROPS
 
 
 def test_stamp_guard():

@@ -180,6 +180,31 @@ def test_diagnostics_count_the_skin_frames_the_stamps_show_missing(ros_graph):
     assert warned, 'no WARN while frames went missing'
 
 
+def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph):
+    """A skin unit pressed on an object reads below min_range: counted, no WARN; -1 m warns."""
+    node = ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG,
+                                      params={'diagnostics_rate_hz': 5.0})
+    diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
+    prox_pub = ros_graph.publisher(ProximityArray, '/paip/proximity', 100)
+    ros_graph.wait_for_subscribers('/paip/proximity', timeout=20.0)
+    xs = np.linspace(0.48, 0.52, 12)
+    for k in range(5):   # the face 1 mm ahead of every ray, closer than min_range (2 mm)
+        prox_pub.publish(proximity(0.01 * (k + 1), xs, 0.301, 0.30))
+
+    def counted(array):
+        values = estimator_values(array)
+        return values is not None and values.get('dropped_proximity:below_min_range') == '60'
+    diagnostics.wait_for(1, timeout=20.0, predicate=counted)
+    assert 'below_min_range' not in node.output() and 'WARN' not in node.output()
+
+    faulty = proximity(0.1, xs, 0.30, 0.27)
+    faulty.ranges = [-1.0] + list(faulty.ranges[1:])
+    prox_pub.publish(faulty)
+    ros_graph.wait_until(lambda: 'range_out_of_limits x1' in node.output(), timeout=20.0,
+                         what='a warning naming the negative range')
+    assert node.returncode is None
+
+
 @pytest.mark.parametrize('params', [{'grid_size': 3}, {'theta_max': [400.0, 400.0]},
                                     {'velocity_source': 'magic'}])
 def test_bad_parameters_are_refused_with_status_2(ros_graph, params):
