@@ -105,6 +105,7 @@ baseline_planner:
       push_weight: 5.0            # J = length + w * sum of pushed distances
       time_budget_s: 1.5          # sim s after which no more candidates start (wall: / sim rate)
       fail_if_goal_occupied: true # the paper: both baselines fail when the goal is occupied
+      goal_occupancy_from: cost_map # cost_map (as the model-based one) | pool (touch hulls only)
       reuse_last_path: true
       time_step_s: 0.016666666666666666
       solver_iterations: 10

@@ -143,10 +143,12 @@ def test_simulation_baseline_rolls_out_candidates_and_avoids_a_fixed_object(ros_
     objects_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
     goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
     start_planner(ros_graph, {'method': 'simulation', 'sim.replan_rate_hz': 2.0,
                               'sim.candidate_count': 12, 'seed': 3})
-    for topic in ('/paip/objects', '/paip/ee_odom', '/paip/goal'):
+    for topic in ('/paip/objects', '/paip/ee_odom', '/paip/goal', '/paip/cost_map'):
         ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    map_pub.publish(cost_map_msg(np.zeros((N, N))))   # the goal's cell is free
     odom_pub.publish(odom(START_XY))
     goal_pub.publish(point(GOAL_XY))
     # no pool yet: no plan through a scene it has not perceived (4 replan periods at 2 Hz; the
@@ -166,6 +168,47 @@ def test_simulation_baseline_rolls_out_candidates_and_avoids_a_fixed_object(ros_
     # the chosen spline keeps the probe (radius 3 cm) off the fixed footprint
     inside = np.all(np.abs(xy - centre) < half + 0.02, axis=1)
     assert not inside.any()
+
+
+@pytest.mark.parametrize('occupancy_from', ['cost_map', 'pool'])
+def test_simulation_baseline_judges_an_occupied_goal_on_the_cost_map(ros_graph, occupancy_from):
+    """The goal in an object the cost map shows but no pool footprint covers (touched on one
+    side only): refused at once on the map, as the model-based baseline refuses it; judged on
+    the pool alone (the old behaviour, kept as an option) it is planned to."""
+    stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
+    objects_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    start_planner(ros_graph, {'method': 'simulation', 'sim.replan_rate_hz': 5.0,
+                              'sim.goal_occupancy_from': occupancy_from})
+    for topic in ('/paip/objects', '/paip/ee_odom', '/paip/cost_map'):
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    goal_cell = to_cells(GOAL_XY).astype(int)
+    grid = np.zeros((N, N))
+    grid[goal_cell[1] - 6:goal_cell[1] + 6, goal_cell[0] - 6:goal_cell[0] + 6] = 30   # movable
+    map_pub.publish(cost_map_msg(grid))
+    touched = fixed_object(2, GOAL_XY - [0.0, 0.04], 0.005)     # a sliver on the near side
+    touched.operable, touched.state = True, InteractionObject.UNMODELLED
+    pool = ObjectArray()
+    pool.objects = [touched]
+    objects_pub.publish(pool)
+    odom_pub.publish(odom(START_XY))
+
+    client = ActionClient(ros_graph.node, Reach, '/paip/reach')
+    ros_graph.wait_until(lambda: client.server_is_ready(), 10.0, 'the Reach action server')
+    goal_future = client.send_goal_async(Reach.Goal(target=point(GOAL_XY), tolerance_m=0.005))
+    ros_graph.wait_until(goal_future.done, 10.0, 'Reach goal acceptance')
+    if occupancy_from == 'pool':
+        stats.wait_for(1, timeout=20.0, predicate=lambda m: m.exact and m.path_length_m > 0.3)
+        goal_future.result().cancel_goal_async()
+        return
+    result_future = goal_future.result().get_result_async()
+    ros_graph.wait_until(result_future.done, 20.0, 'the Reach result')
+    result = result_future.result().result
+    assert not result.success
+    assert result.reason.startswith('unreachable: goal inside an object on the cost map (cost 30)')
+    failed = stats.wait_for(1, timeout=5.0, predicate=lambda m: not m.exact)[-1]
+    assert failed.planner == 'simulation_bspline' and 'cost map' in failed.failure_reason
 
 
 def test_bad_method_is_refused_with_exit_status_2(ros_graph):

@@ -15,7 +15,8 @@ The ROS layer is interactive_planner's (paip_planner.planner_node_base): subscri
 latest input, a node-clock timer (sim time) wakes a worker thread that plans and publishes; here
 the Reach action polls in a reentrant group, so neither a long rollout nor the action loop
 blocks the inputs, and a goal is judged every 50 ms however slowly the planner replans. A goal
-inside an object (either method) is UNREACHABLE for a baseline and aborts Reach; so does
+inside an object (either method; both judge it on the operational cost map, the simulation
+one also on the pool's footprints) is UNREACHABLE for a baseline and aborts Reach; so does
 failing to plan for ``give_up_after_s`` of sim time in a row (0: never).
 """
 from __future__ import annotations
@@ -29,7 +30,7 @@ from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import MultiThreadedExecutor
 
-from paip_bringup.baselines.apf import ApfConfig, ApfPlanner
+from paip_bringup.baselines.apf import ApfConfig, ApfPlanner, obstacle_mask
 from paip_bringup.baselines.rollout import PerceivedObject, RolloutConfig
 from paip_bringup.baselines.simulation_planner import SimPlannerConfig, SimulationPlanner
 from paip_bringup.node_main import run_node
@@ -87,6 +88,10 @@ PARAMS = (
               min=0.01, max=60.0),
     ParamSpec('sim.fail_if_goal_occupied', True, 'A goal inside a perceived object is '
               'unreachable (the paper: both baselines fail there).'),
+    ParamSpec('sim.goal_occupancy_from', 'cost_map', 'What "inside a perceived object" is '
+              'judged on: cost_map (an object cell of the operational cost map, or a pool '
+              'footprint: the perception the model-based baseline has) or pool (the memory '
+              "pool's footprints only, the touch hulls).", choices=('cost_map', 'pool')),
     ParamSpec('sim.reuse_last_path', True, 'Roll the last chosen path out first.'),
     ParamSpec('sim.time_step_s', 1.0 / 60.0, 'Physics step of the rollouts, s.',
               min=1e-4, max=0.1),
@@ -247,17 +252,17 @@ class BaselinePlannerNode(PlannerNodeBase):
             values, version_now = self.grid_values, self.grid_version
             ee, task, objects = self.ee_xy, self.task_target, list(self.objects)
             pool_received = self.pool_received
-        if ee is None or task is None or (self.method == 'model' and values is None):
+        if ee is None or task is None or (values is None and self._needs_cost_map()):
             return
         if self.method == 'simulation' and not pool_received:
             return  # rolling out before the first pool would plan through an empty scene
         if self.apf is not None and version_now != self.planned_version:
             self.apf.set_map(values)
             self.planned_version = version_now
-        self._replan(ee, task, objects)
+        self._replan(ee, task, objects, values)
 
-    def _replan(self, ee: np.ndarray, task: np.ndarray,
-                objects: list[PerceivedObject]) -> None:
+    def _replan(self, ee: np.ndarray, task: np.ndarray, objects: list[PerceivedObject],
+                values: np.ndarray | None) -> None:
         t0 = time.perf_counter()
         if self._planned_task is None or not np.array_equal(self._planned_task, task):
             self.failing_since_s = None     # a new goal: its own give-up clock
@@ -265,7 +270,7 @@ class BaselinePlannerNode(PlannerNodeBase):
         if self.method == 'model':
             path, success, reason, definitive = self._plan_model(ee, task)
         else:
-            path, success, reason, definitive = self._plan_simulation(ee, task, objects)
+            path, success, reason, definitive = self._plan_simulation(ee, task, objects, values)
         self.replans += 1
         now_s = self.get_clock().now().nanoseconds * 1e-9
         mode = MOTION
@@ -297,9 +302,36 @@ class BaselinePlannerNode(PlannerNodeBase):
         definitive = 'goal inside an object' in result.reason or 'goal outside' in result.reason
         return path, result.success, result.reason, definitive
 
+    def _needs_cost_map(self) -> bool:
+        return self.method == 'model' or (self.v['sim.fail_if_goal_occupied'] and
+                                          self.v['sim.goal_occupancy_from'] == 'cost_map')
+
+    def _goal_on_map_object(self, values: np.ndarray | None, task: np.ndarray) -> str:
+        """Why the goal is refused on the cost map ('' when it is not), as the APF refuses it.
+
+        Why the map and not only the pool: the pool's footprint of an object is the hull of
+        where the skin touched it, so an object not yet touched all round (the usual case of a
+        target hidden inside it) does not contain the goal, and the baseline pushed it away
+        blindly; GridTopoNet's completion on the cost map shows it, and the model-based
+        baseline refuses on that map. Both baselines now refuse on the same perception.
+        """
+        if values is None or self.v['sim.goal_occupancy_from'] != 'cost_map':
+            return ''
+        col, row = (int(np.floor(v)) for v in self.frame.to_cells(task))
+        if not (0 <= row < values.shape[0] and 0 <= col < values.shape[1]):
+            return ''
+        if not obstacle_mask(values[row:row + 1, col:col + 1], False)[0, 0]:
+            return ''
+        return (f'goal inside an object on the cost map (cost {int(values[row, col])}): the '
+                'simulation-based planner finds no feasible path')
+
     def _plan_simulation(self, ee: np.ndarray, task: np.ndarray,
-                         objects: list[PerceivedObject]):
+                         objects: list[PerceivedObject], values: np.ndarray | None):
         """(world path or None, success, reason, definitive failure)."""
+        if self.v['sim.fail_if_goal_occupied']:
+            reason = self._goal_on_map_object(values, task)
+            if reason:
+                return None, False, reason, True
         result = self.sim.plan(ee, task, objects,
                                self.sim_rate.wall_budget_s(self.v['sim.time_budget_s']))
         self.get_logger().debug(f'simulation plan: {len(result.outcomes)} rollouts in '
