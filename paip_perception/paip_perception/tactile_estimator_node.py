@@ -196,9 +196,12 @@ class TactileEstimatorNode(PaipNode):
         self.dropped.update({f'{topic}:{k}': v for k, v in reasons.items()})
         faults = {k: v for k, v in reasons.items() if k not in EXPECTED_DROPS}
         text = ', '.join(f'{k} x{v}' for k, v in sorted((faults or reasons).items()))
-        log = self.get_logger().warn if faults else self.get_logger().debug
-        log(f'{topic}: dropped {text} (totals so far: {sum(self.dropped.values())})',
-            throttle_duration_sec=self.p.warn_throttle_s)
+        text = f'{topic}: dropped {text} (totals so far: {sum(self.dropped.values())})'
+        # two call sites: rclpy keeps one severity per call site (ValueError on a change)
+        if faults:
+            self.get_logger().warn(text, throttle_duration_sec=self.p.warn_throttle_s)
+        else:
+            self.get_logger().debug(text, throttle_duration_sec=self.p.warn_throttle_s)
 
     def _accept(self, topic: str, header) -> float | None:
         """Stamp and frame checks; a restart clears the pool. None means: drop."""

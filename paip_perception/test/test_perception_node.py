@@ -180,10 +180,16 @@ def test_diagnostics_count_the_skin_frames_the_stamps_show_missing(ros_graph):
     assert warned, 'no WARN while frames went missing'
 
 
-def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph):
-    """A skin unit pressed on an object reads below min_range: counted, no WARN; -1 m warns."""
+@pytest.mark.parametrize('log_level', ['info', 'debug'])
+def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph, log_level):
+    """A skin unit pressed on an object reads below min_range: counted, no WARN; -1 m warns.
+
+    At DEBUG the quiet drops are logged, and the warning after them must not fail (rclpy
+    refuses a change of severity at one call site).
+    """
     node = ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG,
-                                      params={'diagnostics_rate_hz': 5.0})
+                                      params={'diagnostics_rate_hz': 5.0},
+                                      ros_args=['--log-level', f'tactile_estimator:={log_level}'])
     diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
     prox_pub = ros_graph.publisher(ProximityArray, '/paip/proximity', 100)
     ros_graph.wait_for_subscribers('/paip/proximity', timeout=20.0)
@@ -195,7 +201,8 @@ def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph
         values = estimator_values(array)
         return values is not None and values.get('dropped_proximity:below_min_range') == '60'
     diagnostics.wait_for(1, timeout=20.0, predicate=counted)
-    assert 'below_min_range' not in node.output() and 'WARN' not in node.output()
+    assert 'WARN' not in node.output()
+    assert ('proximity: dropped below_min_range' in node.output()) == (log_level == 'debug')
 
     faulty = proximity(0.1, xs, 0.30, 0.27)
     faulty.ranges = [-1.0] + list(faulty.ranges[1:])
