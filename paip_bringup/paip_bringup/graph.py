@@ -149,8 +149,7 @@ def run_separate(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path
                 stdin=subprocess.DEVNULL, start_new_session=True)
         return _wait_for_supervisor(processes, wall_timeout_s, stop)
     finally:
-        for process in processes.values():
-            _stop(process)
+        _stop_all(list(processes.values()))
         for log in logs:
             log.close()
 
@@ -172,15 +171,30 @@ def _wait_for_supervisor(processes: dict[str, subprocess.Popen], timeout_s: floa
     raise TimeoutError(f'the episode did not end within {timeout_s} s wall time')
 
 
-def _stop(process: subprocess.Popen, timeout_s: float = 10.0) -> None:
-    if process.poll() is not None:
-        return
-    os.killpg(process.pid, signal.SIGINT)
+def _stop_all(processes: list[subprocess.Popen], timeout_s: float = 10.0) -> None:
+    """Ctrl-C to every node at once (as ros2 launch does), SIGKILL to those still up later.
+
+    Why at once: stopped one by one in start order, the bridge went first and the controller,
+    waiting its turn behind perception and mapping, warned at the end of every episode that
+    joint states had stopped; and the six shutdowns took their sum instead of their maximum.
+    """
+    running = [p for p in processes if p.poll() is None]
+    for process in running:
+        _signal_group(process, signal.SIGINT)
+    deadline = time.monotonic() + timeout_s
+    for process in running:
+        try:
+            process.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            _signal_group(process, signal.SIGKILL)
+            process.wait()
+
+
+def _signal_group(process: subprocess.Popen, signum: int) -> None:
     try:
-        process.wait(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        os.killpg(process.pid, signal.SIGKILL)
-        process.wait()
+        os.killpg(process.pid, signum)
+    except ProcessLookupError:
+        pass   # it ended between the poll and the signal
 
 
 def run_composed(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path]) -> int:

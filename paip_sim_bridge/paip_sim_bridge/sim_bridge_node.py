@@ -163,6 +163,7 @@ class SimBridgeNode(PaipNode):
         self._gt_every = _every(self.p.ground_truth_rate_hz, hz)
         self._was_holding = True
         self._answered = False
+        self._commanded = False   # any effort command accepted yet (a controller is up)
         self._step_pending = False
         self._published_wall = time.monotonic()
         self._pace_origin()
@@ -320,9 +321,7 @@ class SimBridgeNode(PaipNode):
                 self._step_and_publish()
             elif (not self._answered
                   and time.monotonic() - self._published_wall > self.p.lockstep_timeout_s):
-                self.get_logger().warn('lockstep: no command answered the last state within '
-                                       f'{self.p.lockstep_timeout_s} s, stepping with the hold',
-                                       throttle_duration_sec=WARN_THROTTLE_S)
+                self._report_unanswered()
                 self.bridge.hold()
                 self._step_and_publish()
             return
@@ -331,6 +330,21 @@ class SimBridgeNode(PaipNode):
             if self._behind_schedule() < 1.0:
                 return
             self._step_and_publish()
+
+    def _report_unanswered(self) -> None:
+        """A step without an answer: expected until a controller is up, a fault after.
+
+        Every episode starts the bridge before the controller, so the hold before the first
+        command is the designed start (INFO, once); a controller that stops answering is not.
+        """
+        if not self._commanded:
+            self.get_logger().info('lockstep: no effort command yet; stepping with the hold '
+                                   f'every {self.p.lockstep_timeout_s} s until one answers',
+                                   once=True)
+            return
+        self.get_logger().warn('lockstep: no command answered the last state within '
+                               f'{self.p.lockstep_timeout_s} s, stepping with the hold',
+                               throttle_duration_sec=WARN_THROTTLE_S)
 
     # ------------------------------------------------------------------ callbacks
 
@@ -359,6 +373,7 @@ class SimBridgeNode(PaipNode):
         if checked.status is CommandStatus.CLAMPED:
             self.get_logger().warn(f'effort command: {checked.detail}',
                                    throttle_duration_sec=WARN_THROTTLE_S)
+        self._commanded = True
         if self.p.mode == 'lockstep' and not self._answered:
             self._answered = True
             wait_s = self._wait_s()
