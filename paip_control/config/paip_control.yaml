@@ -18,7 +18,7 @@
     rot_stiffness_nm_rad: [15.0, 15.0, 3.0]
     rot_damping_nms_rad: [0.3, 0.3, 0.05]
     nullspace_stiffness_nm_rad: 10.0
-    nullspace_damping_nms_rad: 0.5
+    nullspace_damping_rate_1_s: 10.0
     max_planar_force_n: 10.0
     max_vertical_force_n: 30.0
     torque_limits_nm: [176.0, 176.0, 110.0, 110.0, 110.0, 40.0, 40.0]

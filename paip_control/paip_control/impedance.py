@@ -1,6 +1,6 @@
 """Cartesian impedance law with null-space posture, orientation hold and torque saturation.
 
-    tau = J^T [K e_x + D (xd_ref - xd) ; K_r e_r - D_r w] + N^T (K_n (q_home - q) - D_n qd)
+    tau = J^T [K e_x + D (xd_ref - xd) ; K_r e_r - D_r w] + N^T (K_n (q_home - q) - d_n M qd)
           + g(q) + C(q, qd) qd,    clipped per joint to the torque limits,
 
 where J is the 6 x n Jacobian of the control point, e_x the position error, e_r the rotation
@@ -15,6 +15,14 @@ largest eigenvalue passes ``damping_dt_limit``. Its default, 0.3, is far below t
 because the command reaches the arm late: with d steps of delay the bound falls (about 1, 0.62,
 0.45 for d = 1, 2, 3); measured with the bridge in-process, the default gains stay stable up to
 4 steps of delay and diverge at 6, while the earlier 1.0 limit diverged at 2.
+
+Why the null-space damping is a rate d_n (1/s) on M qd, not a joint damping D_n qd: the self-
+motion (the elbow's swing, 1-D for the 6-D task) moves the heavy shoulder and the light wrist
+together, so one N m s/rad is far too little for the first and too much for the second; the
+explicit-step bound capped the old D_n at 0.5 N m s/rad, and a 1 rad/s self-motion then still
+swung at 0.1 rad/s after 5 s (a contact on the forearm in the Fig. 8 cabinet pumped it up to
+the runaway stop). N^T M = M - J^T Lambda J is symmetric, and M^-1 (d_n N^T M) has d_n on the
+null space, so every self-motion decays at d_n whatever its inertia, within dt * d_n < 0.3.
 """
 from __future__ import annotations
 
@@ -64,7 +72,7 @@ class ImpedanceGains:
         default_factory=lambda: np.array([15.0, 15.0, 3.0]))
     rot_damping_nms_rad: np.ndarray = field(default_factory=lambda: np.array([0.3, 0.3, 0.05]))
     nullspace_stiffness_nm_rad: float = 10.0
-    nullspace_damping_nms_rad: float = 0.5
+    nullspace_damping_rate_1_s: float = 10.0
     max_planar_force_n: float = 10.0
     max_vertical_force_n: float = 30.0
     torque_limits_nm: np.ndarray = field(
@@ -105,7 +113,8 @@ def _nullspace_projector_t(jac: np.ndarray, mass: np.ndarray) -> np.ndarray:
 def damping_matrix(state: ArmState, gains: ImpedanceGains, n_t: np.ndarray) -> np.ndarray:
     """B such that the law's velocity feedback is -B qd (task-space and null-space parts)."""
     d_task = np.concatenate([gains.damping_ns_m, gains.rot_damping_nms_rad])
-    return state.jac.T @ (d_task[:, None] * state.jac) + gains.nullspace_damping_nms_rad * n_t
+    return (state.jac.T @ (d_task[:, None] * state.jac)
+            + gains.nullspace_damping_rate_1_s * (n_t @ state.mass))
 
 
 def damping_guard(state: ArmState, b: np.ndarray, gains: ImpedanceGains) -> float:

@@ -52,8 +52,9 @@ PARAMS = [
               'Orientation damping about world x, y, z, N m s/rad.'),
     ParamSpec('nullspace_stiffness_nm_rad', 10.0, 'Posture stiffness in the null space, N m/rad.',
               0.0, 1000.0),
-    ParamSpec('nullspace_damping_nms_rad', 0.5, 'Posture damping in the null space, N m s/rad.',
-              0.0, 100.0),
+    ParamSpec('nullspace_damping_rate_1_s', 10.0,
+              'Null-space damping as a decay rate d_n on M qd, 1/s (every self-motion of the '
+              'elbow decays at d_n whatever its inertia).', 0.0, 60.0),
     ParamSpec('max_planar_force_n', 10.0,
               'Clamp of the spring force in the shelf plane, N (bounds any push).', 0.0, 200.0),
     ParamSpec('max_vertical_force_n', 30.0, 'Clamp of the vertical spring force, N.',
@@ -139,7 +140,7 @@ class ImpedanceControllerNode(PaipNode):
             rot_stiffness_nm_rad=vector_param(p.rot_stiffness_nm_rad, 'rot_stiffness_nm_rad', 3),
             rot_damping_nms_rad=vector_param(p.rot_damping_nms_rad, 'rot_damping_nms_rad', 3),
             nullspace_stiffness_nm_rad=p.nullspace_stiffness_nm_rad,
-            nullspace_damping_nms_rad=p.nullspace_damping_nms_rad,
+            nullspace_damping_rate_1_s=p.nullspace_damping_rate_1_s,
             max_planar_force_n=p.max_planar_force_n, max_vertical_force_n=p.max_vertical_force_n,
             torque_limits_nm=vector_param(p.torque_limits_nm, 'torque_limits_nm', n),
             damping_dt_limit=p.damping_dt_limit, dt_s=p.physics_dt_s)

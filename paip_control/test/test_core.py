@@ -1,5 +1,6 @@
 """The control core against real PyBullet: kinematics, path following, safety, the whole law."""
 import numpy as np
+import pybullet as p
 import pytest
 from control_sim import BASE_XYZ, HOME, ArmSim
 from paip_control.controller import ControllerConfig, ImpedanceController, order_joint_state
@@ -264,6 +265,50 @@ def test_damping_guard_keeps_an_over_damped_law_stable_at_240_hz():
     guarded, scale = hold_home(ImpedanceGains(**over))
     assert unguarded > 5.0                   # explicit damping beyond 2 M / dt diverges
     assert guarded < 0.01 and scale < 1.0    # scaled down, the arm stays at rest
+
+
+def settle_self_motion(gains, kick_rad_s=1.0, seconds=3.0, delay_steps=1):
+    """Start the arm at home swinging its elbow (the null space of J) at kick_rad_s; hold it.
+
+    Returns the joint speed envelope per cycle (rad/s) and the tool's largest drift (m).
+    """
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    ctl = ImpedanceController(arm, ControllerConfig(q_home=HOME, gains=gains,
+                                                    tactile_timeout_s=0.0,
+                                                    runaway_speed_rad_s=1e9))
+    self_motion = np.linalg.svd(arm.state(HOME, np.zeros(7)).jac)[2][-1]
+    self_motion *= kick_rad_s / np.max(np.abs(self_motion))
+    speeds, drift = [], 0.0
+    try:
+        start = arm.pose(HOME)[0]
+        for j in range(7):
+            p.resetJointState(sim.robot, j, float(HOME[j]), float(self_motion[j]),
+                              physicsClientId=sim.client)
+        pending = [np.zeros(7)] * delay_steps
+        for _ in range(int(seconds / DT)):
+            q, qd = sim.joints()
+            result = ctl.update(q, qd, sim.time_s)
+            pending.append(result.command.tau)
+            sim.step(pending.pop(0))
+            speeds.append(float(np.max(np.abs(qd))))
+            drift = max(drift, float(np.linalg.norm(result.position - start)))
+    finally:
+        arm.close()
+        sim.close()
+    return np.array(speeds), drift
+
+
+def test_a_swinging_elbow_settles_within_a_second_without_moving_the_tool():
+    # The null-space damping acts on M qd: the elbow's self-motion, heavy shoulder and light
+    # wrist together, decays at its rate. A joint damping of 0.5 N m s/rad (the most the
+    # wrist allowed) left it swinging at 0.1 rad/s after 5 s.
+    speeds, drift = settle_self_motion(ImpedanceGains())
+    assert speeds[:10].max() > 0.9                       # it did swing
+    assert speeds[int(1.0 / DT):].max() < 0.05          # and settled within 1 s
+    assert drift < 0.005                                 # the tool held its place
+    weak, _ = settle_self_motion(ImpedanceGains(nullspace_damping_rate_1_s=0.5))
+    assert weak[int(1.0 / DT):].max() > 0.3              # the test can tell a weak damping
 
 
 def test_a_teleported_arm_restarts_the_controller_at_its_new_pose():
