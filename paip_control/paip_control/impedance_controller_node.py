@@ -284,11 +284,21 @@ class ImpedanceControllerNode(PaipNode):
         self.controller.set_contact(contact, now)
 
     def _watchdog(self) -> None:
-        """Wall-clock check: report STOPPED when joint states have stopped arriving."""
-        if time.monotonic() - self._last_state_wall > 1.0:
+        """Wall-clock check: report STOPPED when joint states have stopped arriving.
+
+        Before the first joint state this is the designed start (a graph may bring the
+        controller up before the bridge, which takes seconds to load a full cabinet): one
+        INFO. Joint states that stop after they have flowed are a fault: a throttled WARN.
+        """
+        if time.monotonic() - self._last_state_wall <= 1.0:
+            return
+        if self._last_stamp_s is None:
+            self.get_logger().info('waiting for the first joint state on /joint_states: '
+                                   'not commanding', once=True)
+        else:
             self.get_logger().warning('no joint states for over 1 s: not commanding',
                                       throttle_duration_sec=10.0)
-            self._publish_diagnostics(None, self._last_stamp_s or 0.0)
+        self._publish_diagnostics(None, self._last_stamp_s or 0.0)
 
     def _body_guard(self, q_home: np.ndarray) -> BodyGuard | None:
         """The repulsion that keeps the arm's body off the cabinet (paip_control.body_guard)."""

@@ -84,3 +84,23 @@ def test_refuses_a_wrong_robot_description(ros_graph):
     ros_graph.wait_until(lambda: node.returncode is not None, 30.0, 'the node to exit')
     assert node.returncode == 2
     assert 'robot_base_xyz' in node.output()
+
+
+def test_no_joint_states_is_a_start_before_the_first_and_a_fault_after(ros_graph):
+    node = ros_graph.start_executable('paip_control', 'impedance_controller',
+                                      params={'tactile_timeout_s': 0.0})
+    diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
+    pub = ros_graph.publisher(JointState, '/joint_states')
+    commands = ros_graph.subscribe(Float64MultiArray, '/paip/effort_command')
+    ros_graph.wait_for_subscribers('/joint_states', timeout=30.0)
+    # no bridge yet: STOPPED on /diagnostics, an INFO in the log, no warning
+    diagnostics.wait_for(1, timeout=20.0, predicate=lambda m: m.status[0].message == 'STOPPED')
+    ros_graph.wait_until(lambda: 'waiting for the first joint state' in node.output(), 10.0,
+                         'the start-up INFO')
+    assert 'no joint states for over' not in node.output()
+    # states flow, then stop: that is a fault, and it warns
+    stamps = iter(1.0 + i / 240 for i in range(10_000))
+    publish_until(ros_graph, pub, lambda: joint_state(next(stamps)),
+                  lambda: bool(commands.messages))
+    ros_graph.wait_until(lambda: 'no joint states for over 1 s' in node.output(), 20.0,
+                         'the warning once states stopped')
