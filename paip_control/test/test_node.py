@@ -29,7 +29,8 @@ def joint_state(t_s, names=NAMES, q=HOME, qd=None):
     return msg
 
 
-def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
+def start_controller(ros_graph):
+    """The controller executable with this test's ends of its topics, once they match."""
     node = ros_graph.start_executable('paip_control', 'impedance_controller',
                                       params={'tactile_timeout_s': 0.0})
     commands = ros_graph.subscribe(Float64MultiArray, '/paip/effort_command')
@@ -37,6 +38,11 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
     pub = ros_graph.publisher(JointState, '/joint_states')
     ros_graph.wait_for_subscribers('/joint_states', timeout=30.0)
     ros_graph.wait_for_publishers('/paip/effort_command', timeout=30.0)
+    return node, commands, diagnostics, pub
+
+
+def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
+    node, commands, diagnostics, pub = start_controller(ros_graph)
 
     # Fresh states until one is answered: the first answers can be lost while the node's
     # command publisher has not yet matched this subscriber (and a repeated stamp is refused).
@@ -87,12 +93,7 @@ def test_refuses_a_wrong_robot_description(ros_graph):
 
 
 def test_no_joint_states_is_a_start_before_the_first_and_a_fault_after(ros_graph):
-    node = ros_graph.start_executable('paip_control', 'impedance_controller',
-                                      params={'tactile_timeout_s': 0.0})
-    diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
-    pub = ros_graph.publisher(JointState, '/joint_states')
-    commands = ros_graph.subscribe(Float64MultiArray, '/paip/effort_command')
-    ros_graph.wait_for_subscribers('/joint_states', timeout=30.0)
+    node, commands, diagnostics, pub = start_controller(ros_graph)
     # no bridge yet: STOPPED on /diagnostics, an INFO in the log, no warning
     diagnostics.wait_for(1, timeout=20.0, predicate=lambda m: m.status[0].message == 'STOPPED')
     ros_graph.wait_until(lambda: 'waiting for the first joint state' in node.output(), 10.0,
