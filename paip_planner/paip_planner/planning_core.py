@@ -467,7 +467,8 @@ class GridPlanner:
         if not (space.point_valid(s) and space.point_valid(g)):
             return PlanResult(False, reason='start or goal cell too narrow for this tier')
         if budget_s <= 0.0:
-            return PlanResult(False, reason='no time left')
+            # a loaded machine can spend the whole cap on the endpoint checks and the free tier
+            return PlanResult(False, reason='wall-clock cap spent before the search began')
         if iterations is None:
             path, why = solver.solve(s, g, budget_s, deadline, self.cost)
         else:   # only OMPL's planners count iterations (OmplSolver)

@@ -214,6 +214,8 @@ def test_a_search_stops_at_its_iterations_or_at_the_wall_clock_cap():
     assert not few.success and 'within 1 iterations' in few.reason
     capped = planner_for(grid, search_iterations=10**9).plan((5.5, 5.5), (34.5, 34.5), 2e-4)
     assert capped.success or 'wall-clock cap' in capped.reason
+    spent = planner_for(grid, search_iterations=10**9).plan((5.5, 5.5), (34.5, 34.5), 0.0)
+    assert not spent.success and 'wall-clock cap spent before the search' in spent.reason
     with pytest.raises(ValueError, match='search_iterations'):
         GridPlanner(search_iterations=0)
 
