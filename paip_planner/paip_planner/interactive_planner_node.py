@@ -355,6 +355,8 @@ class InteractivePlannerNode(PlannerNodeBase):
 
     def _time_limit_s(self) -> float:
         """The wall-clock cap of one replan: time_limit_s of sim time at the measured rate."""
+        if self.p.search_iterations:
+            return self.sim_rate.wall_cap_s(self.p.time_limit_s)
         return self.sim_rate.wall_budget_s(self.p.time_limit_s)
 
     def _plan_push_line(self, intent: Intent, ee: np.ndarray, start: np.ndarray,

@@ -39,15 +39,31 @@ class SimRate:
             self._samples.popleft()
 
     @property
+    def known(self) -> bool:
+        """Whether the window spans enough sim time to measure the rate."""
+        if len(self._samples) < 2:
+            return False
+        (sim0, wall0), (sim1, wall1) = self._samples[0], self._samples[-1]
+        return sim1 - sim0 >= self.min_span_s and wall1 > wall0
+
+    @property
     def ratio(self) -> float:
         """Sim seconds per wall second (1 until enough is known)."""
-        if len(self._samples) < 2:
+        if not self.known:
             return 1.0
         (sim0, wall0), (sim1, wall1) = self._samples[0], self._samples[-1]
-        if sim1 - sim0 < self.min_span_s or wall1 <= wall0:
-            return 1.0
         return min(self.ceiling, max(self.floor, (sim1 - sim0) / (wall1 - wall0)))
 
     def wall_budget_s(self, sim_budget_s: float) -> float:
         """The wall-clock time that corresponds to sim_budget_s at the measured rate."""
         return sim_budget_s / self.ratio
+
+    def wall_cap_s(self, sim_budget_s: float) -> float:
+        """The wall-clock cap of a search whose own bound is an iteration count.
+
+        The cap is then only a safety net, so until the rate is known (the first min_span_s of
+        sim time, while the other nodes still load and the sim may run at a tenth of real
+        time) it is that of the slowest rate, not of real time: at real time the first
+        replans of 2 of 66 E4 episodes on c300eee ended "after 1 iterations".
+        """
+        return sim_budget_s / (self.ratio if self.known else self.floor)

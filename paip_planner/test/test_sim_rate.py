@@ -24,7 +24,17 @@ def test_the_rate_is_one_until_enough_sim_time_is_known():
     assert rate.ratio == 1.0
     rate.update(0.0, 10.0)
     rate.update(0.1, 11.0)      # 0.1 s of sim time: too little to judge
-    assert rate.ratio == 1.0
+    assert rate.ratio == 1.0 and not rate.known
+    rate.update(0.2, 12.0)
+    assert rate.known and rate.ratio == pytest.approx(0.1)
+
+
+def test_a_counted_search_gets_the_slowest_rate_s_cap_until_the_rate_is_known():
+    rate = SimRate(floor=0.1)
+    assert rate.wall_cap_s(0.012) == pytest.approx(0.12)
+    assert rate.wall_budget_s(0.012) == pytest.approx(0.012)
+    feed(rate, 0.5)
+    assert rate.wall_cap_s(0.012) == pytest.approx(0.024)
 
 
 def test_only_the_last_window_counts():
