@@ -4,11 +4,16 @@ import time
 import numpy as np
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 RTF = 0.5
+# Deep queues on the probe: a CI run beside other work stalled the test process for up to 4 s
+# while the bridge stepped on its lockstep time-out; a reader queue of 10 then dropped states,
+# and the gap looked like a skipped step (2026-12-21)
+PROBE_DEPTH = 1000
+BEST_EFFORT_DEEP = QoSProfile(depth=PROBE_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 def _answer_every_state(ros_graph) -> list[float]:
@@ -20,7 +25,7 @@ def _answer_every_state(ros_graph) -> list[float]:
         effort.publish(Float64MultiArray(data=[0.0] * len(state.name)))
         answered.append(state.header.stamp.sec + state.header.stamp.nanosec * 1e-9)
 
-    ros_graph.node.create_subscription(JointState, '/joint_states', answer, 10)
+    ros_graph.node.create_subscription(JointState, '/joint_states', answer, PROBE_DEPTH)
     ros_graph.wait_for_subscribers('/paip/effort_command', timeout=30.0)
     return answered
 
@@ -49,8 +54,8 @@ def test_clock_and_ee_odom_at_their_rates_while_every_step_is_answered(ros_graph
     ros_graph.start_executable('paip_sim_bridge', 'sim_bridge', params={
         'object_count': 1, 'proximity_rays': 32, 'mode': 'lockstep', 'real_time_factor': 0.0,
         'clock_rate_hz': clock_hz, 'ee_odom_rate_hz': odom_hz})
-    clock = ros_graph.subscribe(Clock, '/clock', qos_profile_sensor_data)
-    odom = ros_graph.subscribe(Odometry, '/paip/ee_odom', 100)
+    clock = ros_graph.subscribe(Clock, '/clock', BEST_EFFORT_DEEP)
+    odom = ros_graph.subscribe(Odometry, '/paip/ee_odom', PROBE_DEPTH)
     answered = _answer_every_state(ros_graph)
     clock.wait_for(count=20, timeout=60.0)
     odom.wait_for(count=40, timeout=60.0)
