@@ -164,7 +164,10 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
         along_y = planar[:, 1] / np.linalg.norm(planar, axis=1)
         assert np.median(along_y) < -0.8, along_y
         assert pressed[0].unit_count == 40   # 32 with rays + 8 contact-only on the elbow
-        truth.wait_for(1, timeout=20.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
+        # generous: each step waits for this process's answer (about 5 steps a second of wall
+        # time in strict lockstep on the 2-core machine, faster once a 0.5 s lockstep time-out
+        # leaves two states in flight); a CI run reached 1.2 s of sim time in 20 s (2026-12-21)
+        truth.wait_for(1, timeout=120.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
     finally:
         controller.close()
 
