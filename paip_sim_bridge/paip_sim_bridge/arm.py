@@ -14,6 +14,8 @@ import numpy as np
 import pybullet as pb
 import pybullet_data
 
+from paip_sim_bridge.scenario import GRAVITY_M_S2
+
 URDF = 'kuka_iiwa/model.urdf'
 EE_LINK = 6
 EE_JACOBIAN_LOCAL = (0.0, 0.0, 0.0)  # calculateJacobian takes it in the URDF link frame
@@ -77,6 +79,11 @@ class Arm:
     def __init__(self, client: int, base_xyz: tuple[float, float, float] = ROBOT_BASE_XYZ,
                  joint_damping: float = 0.05, visual: bool = False):
         self.client = client
+        # gravity_torques (and so the hold and impedance laws) are Bullet's inverse dynamics,
+        # which use the client's gravity; a fresh client has none, and an in-process model arm
+        # there would command no gravity compensation (a test controller once let the wrist
+        # sag 5 cm onto the shelf in 0.1 s because of it)
+        pb.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=client)
         pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
         flags = 0 if visual else pb.URDF_IGNORE_VISUAL_SHAPES
         self.body = pb.loadURDF(URDF, list(base_xyz), useFixedBase=True, flags=flags,

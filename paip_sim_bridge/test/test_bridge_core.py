@@ -175,6 +175,29 @@ def test_contact_forces_when_driven_into_an_object(make_bridge):
     assert reading.points[strongest, 1] == pytest.approx(face_y, abs=0.01)
 
 
+def test_a_model_arm_in_its_own_client_compensates_gravity(make_bridge):
+    """An in-process controller's Arm lives in a fresh client, which has no gravity of its own."""
+    from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, Arm
+
+    bridge = make_bridge(Scenario(targets=FAR_TARGET))
+    client = pb.connect(pb.DIRECT)
+    try:
+        model = Arm(client)
+        model.reset(HOME_JOINT_POSITIONS)
+        home = np.asarray(HOME_JOINT_POSITIONS)
+        np.testing.assert_allclose(model.gravity_torques(home), bridge.arm.gravity_torques(home),
+                                   atol=1e-6)
+        start = bridge.ee_state().position.copy()
+        for _ in range(120):   # 0.5 s of the model's impedance law holding the start
+            state = bridge.joint_state()
+            model.set_state(state.position, state.velocity)
+            bridge.set_command(model.impedance_torques(start))
+            bridge.step()
+        assert np.linalg.norm(bridge.ee_state().position - start) < 0.005
+    finally:
+        pb.disconnect(client)
+
+
 def test_fixed_objects_stay_and_inoperable_pushes_are_catastrophic(make_bridge):
     fixed = make_bridge(one_object(FRONT, fixed=True))
     drive(fixed, [0.575, 0.22, 0.10], 1.2)

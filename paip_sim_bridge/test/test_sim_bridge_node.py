@@ -152,17 +152,17 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
     try:
         start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT), mode='lockstep',
                      lockstep_timeout_s=0.5)
-        pressed = tactile.wait_for(3, timeout=60.0, predicate=lambda m: any(
-            e.normal_force_n > 2.0 for e in m.elements))[:3]
+        pressed = tactile.wait_for(5, timeout=60.0, predicate=lambda m: any(
+            e.normal_force_n > 2.0 for e in m.elements))[:5]
         strongest = [max(m.elements, key=lambda e: e.normal_force_n) for m in pressed]
         assert all(e.in_contact and e.link_name.startswith('lbr_iiwa_link_') for e in strongest)
-        # the wrist also touches the box's top edge, and one frame of a contact starting at an
-        # edge can point anywhere (CI: once 1131 N along (0.51, -0.55, 0.66)): judge the
-        # normal in the shelf plane, over the first three pressed frames (the push's onset;
-        # later the strongest unit may be another link, touching the box from above)
-        planar = np.array([[e.normal.x, e.normal.y] for e in strongest])
-        along_y = planar[:, 1] / np.linalg.norm(planar, axis=1)
-        assert np.median(along_y) < -0.8, along_y
+        # the wrist meets the box's front face, so the skin's normal (from the object into the
+        # skin) points back along -y from the first pressed frame on. (A test controller without
+        # gravity compensation once let the wrist fall onto the box's edge and the shelf, and
+        # the normals pointed anywhere: CI, 2026-12-21.) The median spares one odd frame of a
+        # late answer under load (a 0.5 s lockstep time-out steps once with the hold).
+        normals = np.array([[e.normal.x, e.normal.y, e.normal.z] for e in strongest])
+        assert np.median(normals[:, 1]) < -0.9, normals
         assert pressed[0].unit_count == 40   # 32 with rays + 8 contact-only on the elbow
         # generous: each step waits for this process's answer (about 5 steps a second of wall
         # time in strict lockstep on the 2-core machine, faster once a 0.5 s lockstep time-out
