@@ -173,9 +173,12 @@ class ImpedanceControllerNode(PaipNode):
         self._effort_pub = self.create_publisher(Float64MultiArray, '/paip/effort_command', 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._ref_pub = self.create_publisher(PointStamped, '/paip/control/reference', 10)
-        self.create_subscription(JointState, '/joint_states', self._on_joint_state, 10)
-        self.create_subscription(Path, '/paip/plan', self._on_plan, 10)
+        # Tactile and plan before joint states: rclpy's executor takes ready subscriptions in
+        # the order they were made, so a step's skin frame that is already here is read before
+        # the joint state of that step computes the command.
         self.create_subscription(TactileArray, '/paip/tactile', self._on_tactile, 10)
+        self.create_subscription(Path, '/paip/plan', self._on_plan, 10)
+        self.create_subscription(JointState, '/joint_states', self._on_joint_state, 10)
         if p.trigger == 'timer':
             self.create_timer(1.0 / p.control_rate_hz, self._on_timer)
         self.create_timer(1.0, self._watchdog, clock=_steady_clock())

@@ -257,7 +257,6 @@ class SimBridgeNode(PaipNode):
         t = messages.stamp(b.sim_time_s)
         if full or b.steps % self._clock_every == 0:
             self.pub_clock.publish(messages.clock(t))
-        self.pub_joints.publish(messages.joint_state(t, b.joint_state()))
         if full or b.steps % self._odom_every == 0:
             self.pub_odom.publish(messages.ee_odometry(t, b.ee_state()))
         if full or b.steps % self._prox_every == 0:
@@ -269,6 +268,10 @@ class SimBridgeNode(PaipNode):
             self.pub_truth.publish(messages.ground_truth(t, b.ground_truth()))
             self.pub_episode.publish(messages.episode(t, b.episode()))
         self._event_count = len(events)
+        # Joint states last: they are what a lockstep controller answers, and the skin of the
+        # same step should be on the wire before the state that triggers the answer (published
+        # first, a controller answered from the skin of the step before).
+        self.pub_joints.publish(messages.joint_state(t, b.joint_state()))
         self._answered = False
         self._step_pending = False
         self._published_wall = time.monotonic()
