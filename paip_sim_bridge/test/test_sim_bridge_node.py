@@ -150,8 +150,13 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
     truth = ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED)
     controller = ros_graph.add_node(PushController(ros_graph.context, goal_y=0.20))
     try:
-        start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT), mode='lockstep',
-                     lockstep_timeout_s=0.5)
+        # strict lockstep (a time-out far beyond any stall): after a 0.5 s time-out the late
+        # answer steps the bridge, two states stay in flight and every later command is one
+        # step old, which this test's plain impedance law does not survive (CI, 2026-12-21:
+        # time-outs after test-process stalls, then 921 N on the wrist and the box knocked out
+        # of the cabinet)
+        bridge = start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT),
+                              mode='lockstep', lockstep_timeout_s=30.0)
         pressed = tactile.wait_for(5, timeout=60.0, predicate=lambda m: any(
             e.normal_force_n > 2.0 for e in m.elements))[:5]
         strongest = [max(m.elements, key=lambda e: e.normal_force_n) for m in pressed]
@@ -159,15 +164,15 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
         # the wrist meets the box's front face, so the skin's normal (from the object into the
         # skin) points back along -y from the first pressed frame on. (A test controller without
         # gravity compensation once let the wrist fall onto the box's edge and the shelf, and
-        # the normals pointed anywhere: CI, 2026-12-21.) The median spares one odd frame of a
-        # late answer under load (a 0.5 s lockstep time-out steps once with the hold).
+        # the normals pointed anywhere: CI, 2026-12-21.)
         normals = np.array([[e.normal.x, e.normal.y, e.normal.z] for e in strongest])
-        assert np.median(normals[:, 1]) < -0.9, normals
+        assert np.all(normals[:, 1] < -0.9), normals
         assert pressed[0].unit_count == 40   # 32 with rays + 8 contact-only on the elbow
-        # generous: each step waits for this process's answer (about 5 steps a second of wall
-        # time in strict lockstep on the 2-core machine, faster once a 0.5 s lockstep time-out
-        # leaves two states in flight); a CI run reached 1.2 s of sim time in 20 s (2026-12-21)
+        # generous: each step waits for this process's answer (12 to 18 s for the whole test
+        # here, 2026-12-21)
         truth.wait_for(1, timeout=120.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
+        assert 'catastrophic' not in bridge.output()
+        assert 'no command answered' not in bridge.output()
     finally:
         controller.close()
 
