@@ -26,6 +26,7 @@ from paip_sim_bridge import messages, scenario
 from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, ROBOT_BASE_XYZ, CommandStatus
 from paip_sim_bridge.bridge_core import BridgeConfig, SimBridge
 from paip_sim_bridge.episode import EpisodeConfig
+from paip_sim_bridge.lockstep import LockstepAnswers
 from paip_sim_bridge.world import CabinetGeometry
 
 WARN_THROTTLE_S = 2.0
@@ -38,6 +39,10 @@ TIMER_PERIOD_S = 0.001
 LOCKSTEP_POLL_S = 0.01
 MAX_BURST_WALL_S = 0.005
 MAX_LAG_S = 0.1
+# After a lockstep time-out, how long to wait for the answer to the newest state once the late
+# answer has come (lockstep.py): a controller answers at once (median 2 ms here), so 0.1 s only
+# matters for one that never got the older state.
+LOCKSTEP_RESYNC_S = 0.1
 MODES = ('paced', 'lockstep')
 
 PARAMS = [
@@ -165,6 +170,7 @@ class SimBridgeNode(PaipNode):
         self._answered = False
         self._commanded = False   # any effort command accepted yet (a controller is up)
         self._step_pending = False
+        self._answers = LockstepAnswers(min(LOCKSTEP_RESYNC_S, self.p.lockstep_timeout_s))
         self._published_wall = time.monotonic()
         self._pace_origin()
         self.publish_state(full=True)
@@ -322,9 +328,13 @@ class SimBridgeNode(PaipNode):
             if self._answered and self._step_pending and self._behind_schedule() >= 1.0:
                 self._step_pending = False
                 self._step_and_publish()
+            elif not self._answered and self._answers.resync_due(time.monotonic()):
+                self._answer_received()   # the late answer was the last: step with it
             elif (not self._answered
                   and time.monotonic() - self._published_wall > self.p.lockstep_timeout_s):
                 self._report_unanswered()
+                if self._commanded:
+                    self._answers.timed_out()
                 self.bridge.hold()
                 self._step_and_publish()
             return
@@ -346,7 +356,8 @@ class SimBridgeNode(PaipNode):
                                    once=True)
             return
         self.get_logger().warn('lockstep: no command answered the last state within '
-                               f'{self.p.lockstep_timeout_s} s, stepping with the hold',
+                               f'{self.p.lockstep_timeout_s} s, stepping with the hold (its '
+                               'late answer will not step the bridge again)',
                                throttle_duration_sec=WARN_THROTTLE_S)
 
     # ------------------------------------------------------------------ callbacks
@@ -363,6 +374,7 @@ class SimBridgeNode(PaipNode):
         """Apply the run-time tunable parameters (mode and pacing); the rest are read-only."""
         for parameter in parameters:
             setattr(self.p, parameter.name, parameter.value)
+        self._answers.resync_s = min(LOCKSTEP_RESYNC_S, self.p.lockstep_timeout_s)
         self.timer.timer_period_ns = int(self._timer_period_s() * 1e9)
         self._pace_origin()
         self._published_wall = time.monotonic()
@@ -377,14 +389,19 @@ class SimBridgeNode(PaipNode):
             self.get_logger().warn(f'effort command: {checked.detail}',
                                    throttle_duration_sec=WARN_THROTTLE_S)
         self._commanded = True
-        if self.p.mode == 'lockstep' and not self._answered:
-            self._answered = True
-            wait_s = self._wait_s()
-            if wait_s <= LOCKSTEP_POLL_S:
-                time.sleep(wait_s)  # ahead of real time: the loop keeps up, nothing waits on us
-                self._step_and_publish()
-            else:
-                self._step_pending = True  # the timer steps once real time catches up
+        if (self.p.mode == 'lockstep' and not self._answered
+                and self._answers.command(time.monotonic())):
+            self._answer_received()
+
+    def _answer_received(self) -> None:
+        """Lockstep: the newest state is answered; step now or once real time catches up."""
+        self._answered = True
+        wait_s = self._wait_s()
+        if wait_s <= LOCKSTEP_POLL_S:
+            time.sleep(wait_s)  # ahead of real time: the loop keeps up, nothing waits on us
+            self._step_and_publish()
+        else:
+            self._step_pending = True  # the timer steps once real time catches up
 
     def _on_load(self, request: LoadScenario.Request, response: LoadScenario.Response
                  ) -> LoadScenario.Response:
@@ -423,6 +440,7 @@ class SimBridgeNode(PaipNode):
 
     def _after_restart(self) -> None:
         self._was_holding = True
+        self._answers.reset()
         self._pace_origin()
         self.publish_state(full=True)
 

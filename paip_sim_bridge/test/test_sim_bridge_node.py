@@ -1,6 +1,7 @@
 """The installed `sim_bridge` executable on a real ROS graph: topics, services, commands."""
 import math
 import threading
+import time
 
 import numpy as np
 import pybullet as pb
@@ -113,8 +114,9 @@ def test_clock_proximity_ground_truth_and_scenario_services(ros_graph, tmp_path)
 class PushController(Node):
     """Test-side controller: Cartesian impedance towards a goal moving at 0.1 m/s (sim time)."""
 
-    def __init__(self, context, goal_y):
+    def __init__(self, context, goal_y, stall_every_steps=0, stall_s=0.0):
         super().__init__('push_controller', context=context)
+        self.stall_every_steps, self.stall_s = stall_every_steps, stall_s
         self.client = pb.connect(pb.DIRECT)
         self.arm = Arm(self.client)
         self.arm.reset(HOME_JOINT_POSITIONS)
@@ -133,6 +135,8 @@ class PushController(Node):
 
     def answer(self, msg):
         t = stamp_s(msg)
+        if self.stall_every_steps and round(t * 240.0) % self.stall_every_steps == 0:
+            time.sleep(self.stall_s)   # a controller stalled past the bridge's time-out
         self.t0 = t if self.t0 is None else self.t0
         self.arm.set_state(np.asarray(msg.position), np.asarray(msg.velocity))
         goal = self.start.copy()
@@ -145,18 +149,14 @@ class PushController(Node):
             pb.disconnect(self.client)
 
 
-def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
+def push_into_the_front_box(ros_graph, tmp_path, controller, lockstep_timeout_s):
+    """Lockstep bridge + a test controller pushing the box at FRONT along +y; checks the push."""
     tactile = ros_graph.subscribe(TactileArray, '/paip/tactile')
     truth = ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED)
-    controller = ros_graph.add_node(PushController(ros_graph.context, goal_y=0.20))
+    ros_graph.add_node(controller)
     try:
-        # strict lockstep (a time-out far beyond any stall): after a 0.5 s time-out the late
-        # answer steps the bridge, two states stay in flight and every later command is one
-        # step old, which this test's plain impedance law does not survive (CI, 2026-12-21:
-        # time-outs after test-process stalls, then 921 N on the wrist and the box knocked out
-        # of the cabinet)
         bridge = start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT),
-                              mode='lockstep', lockstep_timeout_s=30.0)
+                              mode='lockstep', lockstep_timeout_s=lockstep_timeout_s)
         pressed = tactile.wait_for(5, timeout=60.0, predicate=lambda m: any(
             e.normal_force_n > 2.0 for e in m.elements))[:5]
         strongest = [max(m.elements, key=lambda e: e.normal_force_n) for m in pressed]
@@ -172,9 +172,28 @@ def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
         # here, 2026-12-21)
         truth.wait_for(1, timeout=120.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
         assert 'catastrophic' not in bridge.output()
-        assert 'no command answered' not in bridge.output()
+        return bridge
     finally:
         controller.close()
+
+
+def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
+    bridge = push_into_the_front_box(ros_graph, tmp_path,
+                                     PushController(ros_graph.context, goal_y=0.20),
+                                     lockstep_timeout_s=30.0)
+    assert 'no command answered' not in bridge.output()
+
+
+def test_a_controller_stalled_past_the_time_out_is_back_in_step(ros_graph, tmp_path):
+    """After a time-out the late answer must not step the bridge again (lockstep.py).
+
+    Taken as the answer to the newest state, it left every later command one step old, and
+    this test's impedance law then hit the box at 921 N and knocked it out of the cabinet
+    (CI, 2026-12-21, after test-process stalls; reproduced with these 0.8 s stalls).
+    """
+    stalling = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=20, stall_s=0.8)
+    bridge = push_into_the_front_box(ros_graph, tmp_path, stalling, lockstep_timeout_s=0.5)
+    assert 'no command answered' in bridge.output()   # the stalls did time out
 
 
 def test_malformed_effort_commands_are_refused(ros_graph, tmp_path):

@@ -1,0 +1,54 @@
+"""Which effort command answers the newest joint state, in lockstep.
+
+An effort command (std_msgs/Float64MultiArray, the ros2_control forward-command type) carries
+no stamp, so the bridge cannot read which state a command answers. In lockstep it steps once
+per answer; when an answer is late past ``lockstep_timeout_s`` the bridge steps once with its
+hold and publishes another state. The late answer then arrives, and taken as the answer to the
+newest state it would step the bridge again: two states in flight, and every later command
+applied one step after the state it was computed from (a plain impedance law in a test knocked
+a box out of the cabinet that way, CI 2026-12-21).
+
+So after each such time-out one more answer is owed for an older state: the next command is
+taken as that one (applied, since it is the freshest torque there is, but it does not step).
+A controller answers every state it gets, so the answer to the newest state follows at once.
+A controller that never got an older state (it was not yet subscribed, or its queue dropped
+it) would leave the bridge waiting: ``resync_s`` after the last command taken as late, the
+bridge steps with that command and the count starts again from zero.
+"""
+from __future__ import annotations
+
+
+class LockstepAnswers:
+    """Counts the answers owed for states older than the newest one."""
+
+    def __init__(self, resync_s: float):
+        self.resync_s = resync_s
+        self.owed = 0                          # late answers still to come
+        self._resync_at: float | None = None   # wall time to step with a command taken as late
+        self.absorbed = 0                      # late answers taken so far (for diagnostics)
+
+    def timed_out(self) -> None:
+        """The bridge stepped without an answer: the state before the newest is owed one."""
+        self.owed += 1
+
+    def command(self, now_s: float) -> bool:
+        """A command arrived: True when it answers the newest state (step now)."""
+        if self.owed > 0:
+            self.owed -= 1
+            self.absorbed += 1
+            self._resync_at = now_s + self.resync_s
+            return False
+        self._resync_at = None
+        return True
+
+    def resync_due(self, now_s: float) -> bool:
+        """True once: no answer followed the last late one within resync_s (step with it)."""
+        if self._resync_at is None or now_s < self._resync_at:
+            return False
+        self.reset()
+        return True
+
+    def reset(self) -> None:
+        """Nothing owed (a new episode, or the answers have been caught up)."""
+        self.owed = 0
+        self._resync_at = None

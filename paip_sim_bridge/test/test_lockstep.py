@@ -1,0 +1,42 @@
+"""LockstepAnswers: which command answers the newest state after a lockstep time-out."""
+from paip_sim_bridge.lockstep import LockstepAnswers
+
+
+def test_in_step_every_command_answers_the_newest_state():
+    answers = LockstepAnswers(resync_s=0.1)
+    assert all(answers.command(now_s=0.01 * k) for k in range(5))
+    assert not answers.resync_due(now_s=10.0)
+
+
+def test_the_late_answer_to_a_timed_out_state_does_not_step():
+    answers = LockstepAnswers(resync_s=0.1)
+    answers.timed_out()                     # stepped with the hold: s_k is owed an answer
+    assert not answers.command(now_s=1.00)  # a_k, late
+    assert answers.command(now_s=1.01)      # a_k+1: answers the newest state
+    assert not answers.resync_due(now_s=5.0)
+    assert answers.absorbed == 1
+
+
+def test_a_stall_over_several_time_outs_owes_one_answer_each():
+    answers = LockstepAnswers(resync_s=0.1)
+    for _ in range(3):
+        answers.timed_out()
+    assert [answers.command(now_s=2.0 + 0.001 * k) for k in range(4)] == [
+        False, False, False, True]
+
+
+def test_a_controller_that_skipped_the_older_state_is_stepped_after_resync():
+    answers = LockstepAnswers(resync_s=0.1)
+    answers.timed_out()
+    assert not answers.command(now_s=1.0)   # in truth the answer to the newest state
+    assert not answers.resync_due(now_s=1.05)
+    assert answers.resync_due(now_s=1.10)   # nothing followed: step with it
+    assert not answers.resync_due(now_s=1.20)   # once
+    assert answers.command(now_s=1.21)      # and back in step
+
+
+def test_reset_forgets_what_is_owed():
+    answers = LockstepAnswers(resync_s=0.1)
+    answers.timed_out()
+    answers.reset()
+    assert answers.command(now_s=0.0)
