@@ -25,7 +25,6 @@ class LockstepAnswers:
         self.resync_s = resync_s
         self.owed = 0                          # late answers still to come
         self._resync_at: float | None = None   # wall time to step with a command taken as late
-        self.absorbed = 0                      # late answers taken so far (for diagnostics)
 
     def timed_out(self) -> None:
         """The bridge stepped without an answer: the state before the newest is owed one."""
@@ -35,7 +34,6 @@ class LockstepAnswers:
         """A command arrived: True when it answers the newest state (step now)."""
         if self.owed > 0:
             self.owed -= 1
-            self.absorbed += 1
             self._resync_at = now_s + self.resync_s
             return False
         self._resync_at = None

@@ -14,7 +14,6 @@ def test_the_late_answer_to_a_timed_out_state_does_not_step():
     assert not answers.command(now_s=1.00)  # a_k, late
     assert answers.command(now_s=1.01)      # a_k+1: answers the newest state
     assert not answers.resync_due(now_s=5.0)
-    assert answers.absorbed == 1
 
 
 def test_a_stall_over_several_time_outs_owes_one_answer_each():
