@@ -18,3 +18,5 @@ uint32 sample_count          # interaction pairs used for theta
 bool operable                # false when any component of theta reaches theta_max (or the object is fixed)
 bool fixed                   # ground truth only: attached to the world; always false in the pool
 float64 operational_cost     # D = mean(theta / theta_max) in [0, 1), 1 when inoperable (paper eq. 5)
+geometry_msgs/Vector3 displacement  # pool: where the skin has seen this object pushed since it
+                             # was first sensed, world xy, m (ends a perception push); truth: 0

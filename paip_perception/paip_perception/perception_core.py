@@ -5,7 +5,7 @@ node runs.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -35,6 +35,7 @@ class ObjectView:
     samples: int
     operable: bool
     operational_cost: float
+    displacement: np.ndarray = field(default_factory=lambda: np.zeros(2))   # pushed, world m
 
 
 class PerceptionCore:
@@ -112,7 +113,7 @@ class PerceptionCore:
         cost = (self.unmodelled_prior_cost if state == UNMODELLED and operable else est.cost())
         return ObjectView(obj.id, state, obj.centroid(), footprint, est.reported_theta(),
                           est.covariance.reshape(9).copy(), est.trace, est.samples, operable,
-                          float(cost))
+                          float(cost), obj.displacement.copy())
 
     def views(self) -> list[ObjectView]:
         """Every pool object, by id."""

@@ -16,7 +16,7 @@ from collections import Counter
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Point, Point32, Polygon, Pose
+from geometry_msgs.msg import Point, Point32, Polygon, Pose, Vector3
 from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import JointState
 from paip_bringup.paip_node import PaipNode
@@ -325,6 +325,7 @@ def to_msg(view: ObjectView) -> InteractionObject:
     msg.operable = bool(view.operable)
     msg.fixed = False
     msg.operational_cost = float(view.operational_cost)
+    msg.displacement = Vector3(x=float(view.displacement[0]), y=float(view.displacement[1]))
     return msg
 
 

@@ -125,7 +125,13 @@ def test_light_box_is_modelled_operable_with_theta_near_the_truth(ros_graph):
     # limitation (paip_perception/README.md), not a target this test pretends is met.
     assert rel[0] <= 0.4 and rel[2] <= 0.35, report            # k and f
     assert 0.5 <= est[1] / true_theta[1] <= 2.5, report         # c
-    assert truth.pose.position.y - 0.30 > 0.05          # it was really pushed
+    moved_m = truth.pose.position.y - 0.30
+    assert moved_m > 0.05          # it was really pushed
+    # the displacement the skin saw: the box's spring pulls it back between the legs, mostly
+    # against the arm (seen), partly after contact is lost (not seen)
+    pushed = f'{report}, pushed ({obj.displacement.x:.3f}, {obj.displacement.y:.3f}) m'
+    assert abs(obj.displacement.x) < 0.02, pushed
+    assert moved_m - 0.02 <= obj.displacement.y <= moved_m + 0.06, pushed
 
 
 def test_fixed_box_is_flagged_inoperable_before_the_force_limit(ros_graph):

@@ -17,6 +17,7 @@
     t_conf: 0.5                   # Tr(P) at or below which an object counts as modelled
     footprint_margin_m: 0.005     # an object lies on the path when within this of it
     perception_timeout_s: 15.0    # sim s one object may be perceived; then its estimate is used
+    perception_push_max_m: 0.04   # m a perception push moves the object; then its estimate is used
     inflation_radius_m: 0.03      # cells this close to an inoperable cell cost at least...
     inflation_cost: 0.9           # ...this (the wrist around the planned point); 0 m: off
     progress_movement_m: 0.02     # heading for the target, the arm must move this far...

@@ -58,6 +58,10 @@ PARAMS = (
     ParamSpec('perception_timeout_s', 15.0,
               'Sim seconds one object may be perceived before its estimate is used as it is.',
               min=0.1, max=1e6),
+    ParamSpec('perception_push_max_m', 0.04,
+              'A perception push ends once the object has moved this far (its estimate is then '
+              'used as it is), m; 0: it ends only at T_conf or perception_timeout_s.',
+              min=0.0, max=1.0),
     ParamSpec('inflation_radius_m', 0.03,
               'Cells this close to an inoperable cell cost at least inflation_cost (the wrist '
               'around the planned point), m; 0: off.', min=0.0, max=0.2),
@@ -143,7 +147,8 @@ class InteractivePlannerNode(PlannerNodeBase):
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
                                          self.p.perception_timeout_s,
-                                         self.p.unreachable_confirm_s, self._staging_config())
+                                         self.p.unreachable_confirm_s, self._staging_config(),
+                                         self.p.perception_push_max_m)
         self.progress = ProgressChecker(self.p.progress_movement_m,
                                         self.p.progress_time_allowance_s)
         self.nogo = NoGoMarks(self.p.nogo_radius_m / self.frame.resolution_m)
@@ -416,6 +421,9 @@ class InteractivePlannerNode(PlannerNodeBase):
         self._publish_stats(stats, stamp, now_s, grid_stamp)
         self._publish_intent(intent.mode, intent.object_id, intent.reason, intent.target, task,
                              stamp)
+        if self.intention.perception_note:
+            self.get_logger().info(self.intention.perception_note)
+            self.intention.perception_note = ''
         kind = (intent.mode, intent.object_id, intent.staging)
         if kind != getattr(self, '_logged_kind', None):   # a new intent, not a new cycle of it
             self._logged_kind = kind

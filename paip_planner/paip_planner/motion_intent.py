@@ -8,8 +8,9 @@ Rules, in order:
    operable object it stays a MOTION target: the arm reaches it by pushing, the planner
    crossing the object's operable cells.
 2. An object being perceived stays the target until it is settled: modelled (state MODELLED,
-   or ESTIMATING with Tr(P) <= T_conf), found inoperable, or perceived for longer than
-   perception_timeout_s: no flapping between objects while estimating.
+   or ESTIMATING with Tr(P) <= T_conf), found inoperable, perceived for longer than
+   perception_timeout_s, or pushed perception_push_max_m since its perception began: no
+   flapping between objects while estimating.
 3. Otherwise the first unsettled object (nearest the end effector) whose footprint, grown by a
    margin, touches the current path becomes the target (PERCEPTION).
 
@@ -19,7 +20,12 @@ cost map's 100) already makes the planner go around it. Why a time limit: an obj
 against another (or the arm pressing it into a wall) gives force without motion, which carries
 no information, so Tr(P) stays high and the arm would press on for the rest of the episode
 (measured in the Fig. 8 cabinet: 40 s of sim time perceiving the plastic bottle jammed against
-the can). After the limit the current estimate is used as it is.
+the can). After the limit the current estimate is used as it is. Why a push length: the
+perception push heads for the object's centroid, so it carries the object along wherever it
+slides, and the estimate may take far longer than the motion it needs (the Fig. 8 cabinet,
+2 of 9 runs on 2026-12-21: the plastic bottle slid left on first contact and was carried 10 cm
+forward, over the task target and against the can, where it jammed and was proven
+inoperable). After the push length, too, the estimate is used as it is.
 4. Otherwise MOTION to the task target; a planner that proves the task target unreachable turns
    that into UNREACHABLE: at once when the target lies outside the map, and after the proof
    has held for unreachable_confirm_s when it rests on the map (not connected, goal in an
@@ -66,6 +72,7 @@ class PoolObject:
     trace: float = float('inf')
     operable: bool = True
     theta: np.ndarray | None = None   # [k N/m, c N s/m, f N], None when not known
+    displacement: np.ndarray = field(default_factory=lambda: np.zeros(2))   # pushed (world, m)
 
 
 @dataclass(frozen=True)
@@ -135,8 +142,9 @@ class MotionIntention:
 
     def __init__(self, t_conf: float, margin_m: float = 0.005,
                  perception_timeout_s: float = float('inf'), unreachable_confirm_s: float = 0.0,
-                 staging: StagingConfig | None = None):
+                 staging: StagingConfig | None = None, perception_push_max_m: float = 0.0):
         self.staging = staging
+        self.perception_push_max_m = perception_push_max_m   # 0: no push-length limit
         self._push: PushPlan | None = None
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
@@ -154,7 +162,9 @@ class MotionIntention:
         self._proof_target = np.full(2, np.nan)
         self.focus_id: int | None = None
         self._focus_since_s: float | None = None
-        self._timed_out: set[int] = set()
+        self._focus_start = np.zeros(2)   # the focus object's displacement as perception began
+        self._perception_ended: set[int] = set()   # by perception_timeout_s or the push length
+        self.perception_note = ''   # why the last perception ended early (for the node's log)
 
     def is_modelled(self, obj: PoolObject) -> bool:
         """Theta is trusted: the pool says MODELLED, or an estimate has Tr(P) <= T_conf."""
@@ -162,7 +172,7 @@ class MotionIntention:
 
     def settled(self, obj: PoolObject) -> bool:
         """No more perception: modelled, found inoperable, or its perception timed out."""
-        return self.is_modelled(obj) or not obj.operable or obj.id in self._timed_out
+        return self.is_modelled(obj) or not obj.operable or obj.id in self._perception_ended
 
     def on_path(self, obj: PoolObject, path: np.ndarray) -> bool:
         """Whether the object's footprint (or its centroid, without one) touches the path."""
@@ -196,9 +206,8 @@ class MotionIntention:
                               f'task target lies inside inoperable object {obj.id}')
         by_id = {obj.id: obj for obj in objects}
         focus = by_id.get(self.focus_id) if self.focus_id is not None else None
-        if focus is not None and now_s is not None and self._focus_since_s is not None \
-                and now_s - self._focus_since_s > self.perception_timeout_s:
-            self._timed_out.add(focus.id)
+        if focus is not None and not self.settled(focus):
+            self._end_perception_at_limits(focus, now_s)
         if focus is not None and not self.settled(focus):
             return self._through_staging(
                 Intent(PERCEPTION, focus.centroid.copy(), focus.id,
@@ -211,7 +220,7 @@ class MotionIntention:
             origin = ee_xy if ee_xy is not None else path[0]
             chosen = min(candidates, key=lambda o: float(np.linalg.norm(o.centroid - origin)))
             self.focus_id = chosen.id
-            self._focus_since_s = now_s
+            self._focus_since_s, self._focus_start = now_s, chosen.displacement.copy()
             return self._through_staging(
                 Intent(PERCEPTION, chosen.centroid.copy(), chosen.id,
                        f'unmodelled object {chosen.id} lies on the path'),
@@ -225,6 +234,20 @@ class MotionIntention:
             if intent.staging:
                 return intent
         return plain
+
+    def _end_perception_at_limits(self, focus: PoolObject, now_s: float | None) -> None:
+        """Settle the focus object once perceived perception_timeout_s or pushed far enough."""
+        pushed_m = float(np.linalg.norm(focus.displacement - self._focus_start))
+        if (now_s is not None and self._focus_since_s is not None
+                and now_s - self._focus_since_s > self.perception_timeout_s):
+            why = f'perceived for {now_s - self._focus_since_s:.1f} s'
+        elif 0.0 < self.perception_push_max_m <= pushed_m:
+            why = f'pushed {pushed_m * 100:.1f} cm'
+        else:
+            return
+        self._perception_ended.add(focus.id)
+        self.perception_note = (f'perception of object {focus.id} ended, {why}: its estimate '
+                                f'(Tr(P) = {focus.trace:.3g}) is used as it is')
 
     def _clearing_order(self, task_target: np.ndarray,
                         by_id: dict[int, PoolObject]) -> list[PoolObject]:

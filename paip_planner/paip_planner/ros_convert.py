@@ -63,5 +63,7 @@ def pool_from_msg(msg) -> list[PoolObject]:
             footprint = np.zeros((0, 2))
         objects.append(PoolObject(int(o.id), int(o.state), np.array([o.centroid.x, o.centroid.y]),
                                   footprint, float(o.trace), bool(o.operable),
-                                  np.array(o.theta, dtype=float)))
+                                  np.array(o.theta, dtype=float),
+                                  np.array([o.displacement.x, o.displacement.y])
+                                  if finite(o.displacement.x, o.displacement.y) else np.zeros(2)))
     return objects

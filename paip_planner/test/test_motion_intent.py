@@ -146,3 +146,38 @@ def test_perception_times_out_on_sim_time_and_is_not_restarted():
     pool.append(obj(8, UNMODELLED, *other))
     intent = mi.update(TARGET, PATH, pool, now_s=112.0)
     assert intent.mode == PERCEPTION and intent.object_id == 8
+
+
+def test_perception_push_ends_once_the_object_has_moved_the_push_length():
+    """The push follows the centroid wherever the object slides: it stops after 4 cm of it.
+
+    Counted from where this perception began: an object pushed before (by a motion that met
+    it) has its full 4 cm still to go.
+    """
+    mi = MotionIntention(t_conf=0.5, perception_push_max_m=0.04)
+    cx, cy = on_path_point(0.5)
+
+    def pool(dx, dy):
+        o = obj(7, ESTIMATING, cx, cy, trace=50.0)
+        o.displacement = np.array([dx, dy])
+        return [o]
+
+    assert mi.update(TARGET, PATH, pool(0.0, 0.10), now_s=1.0).mode == PERCEPTION
+    assert mi.update(TARGET, PATH, pool(-0.03, 0.125), now_s=2.0).mode == PERCEPTION
+    assert mi.perception_note == ''
+    intent = mi.update(TARGET, PATH, pool(-0.03, 0.128), now_s=3.0)   # 4.1 cm from the start
+    assert intent.mode == MOTION and np.allclose(intent.target, TARGET)
+    assert 'object 7 ended, pushed 4.1 cm' in mi.perception_note
+    assert mi.update(TARGET, PATH, pool(0.0, 0.10), now_s=4.0).mode == MOTION
+
+
+def test_without_a_push_length_perception_runs_until_t_conf():
+    """perception_push_max_m 0 is the paper's rule alone: Tr(P) <= T_conf (or the time-out)."""
+    mi = MotionIntention(t_conf=0.5)
+    cx, cy = on_path_point(0.5)
+    moved = obj(7, ESTIMATING, cx, cy, trace=50.0)
+    assert mi.update(TARGET, PATH, [moved], now_s=1.0).mode == PERCEPTION
+    moved.displacement = np.array([0.0, 0.5])
+    assert mi.update(TARGET, PATH, [moved], now_s=2.0).mode == PERCEPTION
+    moved.trace = 0.4
+    assert mi.update(TARGET, PATH, [moved], now_s=3.0).mode == MOTION
