@@ -17,7 +17,10 @@
     t_conf: 0.5                   # Tr(P) at or below which an object counts as modelled
     footprint_margin_m: 0.005     # an object lies on the path when within this of it
     perception_timeout_s: 15.0    # sim s one object may be perceived; then its estimate is used
-    perception_push_max_m: 0.04   # m a perception push moves the object; then its estimate is used
+    # m a perception push may move the object before its estimate is used as it is; 0: off
+    # (the paper's rule alone). Off: on the demo cabinet it left the plastic bottle in front of
+    # the target for the next push to carry on (HISTORY.md, "A perception push that ends at 4 cm")
+    perception_push_max_m: 0.0
     inflation_radius_m: 0.03      # cells this close to an inoperable cell cost at least...
     inflation_cost: 0.9           # ...this (the wrist around the planned point); 0 m: off
     progress_movement_m: 0.02     # heading for the target, the arm must move this far...

@@ -58,9 +58,9 @@ PARAMS = (
     ParamSpec('perception_timeout_s', 15.0,
               'Sim seconds one object may be perceived before its estimate is used as it is.',
               min=0.1, max=1e6),
-    ParamSpec('perception_push_max_m', 0.04,
+    ParamSpec('perception_push_max_m', 0.0,
               'A perception push ends once the object has moved this far (its estimate is then '
-              'used as it is), m; 0: it ends only at T_conf or perception_timeout_s.',
+              'used as it is), m; 0 (the default): only at T_conf or perception_timeout_s.',
               min=0.0, max=1.0),
     ParamSpec('inflation_radius_m', 0.03,
               'Cells this close to an inoperable cell cost at least inflation_cost (the wrist '
