@@ -32,6 +32,7 @@ class ControllerConfig:
 
     q_home: np.ndarray
     ee_height_m: float = 0.10
+    tool_tilt_rad: float = 0.0   # impedance.tool_rotation
     speed_m_s: float = 0.05
     accel_m_s2: float = 0.25
     plan_timeout_s: float = 1.0
@@ -269,7 +270,8 @@ class ImpedanceController:
                 reason = f'at end of plan, pressing on ({1e3 * self._press_m:.0f} mm past it)'
         x_d = np.array([position[0], position[1], self.config.ee_height_m])
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
-        target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home)
+        target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home,
+                        tilt_rad=self.config.tool_tilt_rad)
         repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
         command = compute_torque(arm, target, self.config.gains,
                                  None if repulsion is None else repulsion.tau)

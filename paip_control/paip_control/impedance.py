@@ -41,6 +41,20 @@ def down_rotation(yaw_rad: float) -> np.ndarray:
     return rz @ flip
 
 
+def tool_rotation(yaw_rad: float, tilt_rad: float = 0.0) -> np.ndarray:
+    """The tool-down orientation turned by yaw, then tilted about world x by tilt_rad.
+
+    A positive tilt leans the wrist's top towards -y, the cabinet's entrance and the arm's
+    base. Why: tool down, the arm's body widens above the control point (5.3 cm ahead of it at
+    its own height, 6.0 cm at 4 cm above it, 6.7 cm at 8 cm; ray casts on the model), and the
+    objects are touched there, so an object pushed straight back must clear the target by that
+    much more; at 10 degrees the front stays within 5.3 cm up to 8 cm above the control point.
+    """
+    c, s = np.cos(tilt_rad), np.sin(tilt_rad)
+    tilt = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return tilt @ down_rotation(yaw_rad)
+
+
 def yaw_of_down_rotation(rot: np.ndarray) -> float:
     """The yaw of a tool-down orientation: the heading of its x axis in the world plane."""
     return float(np.arctan2(rot[1, 0], rot[0, 0]))
@@ -89,6 +103,7 @@ class Target:
     xd: np.ndarray           # (3,) desired velocity (feed-forward), m/s
     yaw_rad: float           # desired tool yaw (tool pointing down)
     q_home: np.ndarray       # (n,) null-space posture, rad
+    tilt_rad: float = 0.0    # the tool axis tilted about world x (tool_rotation)
 
 
 @dataclass(frozen=True)
@@ -138,7 +153,7 @@ def compute_torque(state: ArmState, target: Target, gains: ImpedanceGains,
     if planar > gains.max_planar_force_n:
         force_k[:2] *= gains.max_planar_force_n / planar
     force_k[2] = np.clip(force_k[2], -gains.max_vertical_force_n, gains.max_vertical_force_n)
-    e_r = rotation_error(down_rotation(target.yaw_rad), state.rot)
+    e_r = rotation_error(tool_rotation(target.yaw_rad, target.tilt_rad), state.rot)
     wrench_k = np.concatenate([force_k + gains.damping_ns_m * target.xd,
                                gains.rot_stiffness_nm_rad * e_r])
     n_t = _nullspace_projector_t(state.jac, state.mass)

@@ -152,7 +152,8 @@ class ImpedanceControllerNode(PaipNode):
             backoff_speed_m_s=p.backoff_speed_m_s, backoff_distance_m=p.backoff_distance_m)
         config = ControllerConfig(
             q_home=q_home,
-            ee_height_m=p.ee_height_m, speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
+            ee_height_m=p.ee_height_m, tool_tilt_rad=p.tool_tilt_rad,
+            speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
             resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
@@ -309,7 +310,8 @@ class ImpedanceControllerNode(PaipNode):
         if p.body_guard_distance_m <= 0.0:
             return None
         yaw = yaw_of_down_rotation(self.model.pose(q_home)[1])
-        clearance = ArmClearance(self.model, q_home, yaw, cabinet_boxes_from_params(p))
+        clearance = ArmClearance(self.model, q_home, yaw, cabinet_boxes_from_params(p),
+                                 tilt_rad=p.tool_tilt_rad)
         return BodyGuard(clearance, BodyGuardConfig(
             activation_distance_m=p.body_guard_distance_m,
             stiffness_n_m=p.body_guard_stiffness_n_m, damping_ns_m=p.body_guard_damping_ns_m,

@@ -13,7 +13,7 @@ Why the controller's posture can be computed without simulating it: the law is a
 the null-space part of K_n (q_home - q) vanishes, that is when q_home - q is orthogonal to the
 self-motion directions null(J). That condition does not depend on the metric of the projector
 (the dynamically consistent one of the law, or the Euclidean one used here), so a resolved-rate
-solve with the same posture term, tool-down orientation and yaw reaches the same joint state
+solve with the same posture term, tool orientation (down, yaw, tilt) reaches the same joint state
 the controller settles in (checked against the simulated controller in test_reachability).
 The clearance of that posture to the cabinet's boxes, from PyBullet's closest points, is the
 value of a cell; the planner forbids cells below its margin.
@@ -26,7 +26,7 @@ from typing import Sequence
 import numpy as np
 import pybullet
 
-from paip_control.impedance import down_rotation, rotation_error
+from paip_control.impedance import rotation_error, tool_rotation
 from paip_control.kinematics import ArmModel
 
 Box = tuple[Sequence[float], Sequence[float]]   # (centre xyz, half extents xyz), m
@@ -65,10 +65,11 @@ class ArmClearance:
     """
 
     def __init__(self, model: ArmModel, q_home: Sequence[float], yaw_rad: float,
-                 cabinet_boxes: Sequence[Box], query_distance_m: float = 0.5) -> None:
+                 cabinet_boxes: Sequence[Box], query_distance_m: float = 0.5,
+                 tilt_rad: float = 0.0) -> None:
         self.model = model
         self.q_home = np.asarray(q_home, dtype=float)
-        self.rot_down = down_rotation(yaw_rad)
+        self.rot_down = tool_rotation(yaw_rad, tilt_rad)   # the controller's (tool_tilt_rad)
         self.query_distance_m = query_distance_m
         client = model.client
         self._boxes = []

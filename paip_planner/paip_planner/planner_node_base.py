@@ -121,7 +121,7 @@ class PlannerNodeBase(PaipNode):
         model, q_home = arm_model_from_params(self.p)
         try:
             arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
-                               cabinet_boxes_from_params(self.p))
+                               cabinet_boxes_from_params(self.p), tilt_rad=self.p.tool_tilt_rad)
             n = self.p.grid_size
             clearance = clearance_on_cells(arm, self.workspace_lo, self.frame.resolution_m,
                                            (n, n), self.p.ee_height_m,
