@@ -9,6 +9,11 @@
     workspace_min_xy: [0.30, 0.05]
     workspace_max_xy: [0.85, 0.60]
     grid_size: 100
+    # The tool tilted 10 degrees about world x, the wrist's top towards the entrance, for the
+    # controller and every planner's arm reach layer alike (paip_control.impedance.tool_rotation:
+    # tool down, the wrist is 6.0 to 6.7 cm ahead of the control point where the objects are
+    # touched, 5.3 cm at 10 degrees; E3's jammed cabinets stood 7 to 8 mm short of the target).
+    tool_tilt_rad: 0.1745
 
 sim_bridge:
   ros__parameters:
