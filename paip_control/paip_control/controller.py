@@ -13,7 +13,7 @@ import numpy as np
 
 from paip_control.body_guard import BodyGuard
 from paip_control.impedance import (
-    Command, ImpedanceGains, Target, compute_torque, yaw_of_down_rotation,
+    Command, ImpedanceGains, Target, compute_torque, tool_tilt_of, yaw_of_down_rotation,
 )
 from paip_control.kinematics import ArmModel
 from paip_control.path_follower import PathFollower
@@ -33,6 +33,7 @@ class ControllerConfig:
     q_home: np.ndarray
     ee_height_m: float = 0.10
     tool_tilt_rad: float = 0.0   # impedance.tool_rotation
+    tool_tilt_rate_rad_s: float = 0.2   # the commanded tilt moves to tool_tilt_rad this fast
     speed_m_s: float = 0.05
     accel_m_s2: float = 0.25
     plan_timeout_s: float = 1.0
@@ -122,6 +123,7 @@ class ImpedanceController:
         self._runaway = False
         self._press_m = 0.0
         self._press_goal: np.ndarray | None = None
+        self._tilt_rad: float | None = None   # commanded tilt (None: take the arm's own)
 
     def set_plan(self, points_xy: np.ndarray, now_s: float) -> None:
         """A new plan (N x 2 points in the shelf plane, N = 0 means stop) received at now_s."""
@@ -149,6 +151,21 @@ class ImpedanceController:
         self._last_q = None
         self._press_m = 0.0
         self._press_goal = None
+        self._tilt_rad = None
+
+    def _slew_tilt(self, rot: np.ndarray, dt_s: float) -> float:
+        """The tilt to command: from the arm's own towards tool_tilt_rad at a bounded rate.
+
+        Why: the arm starts (and is reset) tool down, and a 10 degree step of the orientation
+        target turns the light wrist joints past the runaway bound (2.1 to 2.5 rad/s measured
+        at every E3 start of 5d05fd2: five runaway stops and lockstep time-outs each).
+        """
+        cfg = self.config
+        if self._tilt_rad is None:
+            self._tilt_rad = tool_tilt_of(rot)
+        step = cfg.tool_tilt_rate_rad_s * dt_s
+        self._tilt_rad += float(np.clip(cfg.tool_tilt_rad - self._tilt_rad, -step, step))
+        return self._tilt_rad
 
     def _press_at_end(self, goal: np.ndarray, arm_xy: np.ndarray, dt_s: float,
                       speed_scale: float) -> np.ndarray:
@@ -201,6 +218,7 @@ class ImpedanceController:
             plan = self.follower.plan
             self.follower = PathFollower(cfg.speed_m_s, cfg.accel_m_s2)
             self._pending_plan = plan
+            self._tilt_rad = None
         return None
 
     def _jumped(self, q: np.ndarray, dt_s: float) -> bool:
@@ -271,7 +289,7 @@ class ImpedanceController:
         x_d = np.array([position[0], position[1], self.config.ee_height_m])
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home,
-                        tilt_rad=self.config.tool_tilt_rad)
+                        tilt_rad=self._slew_tilt(arm.rot, dt))
         repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
         command = compute_torque(arm, target, self.config.gains,
                                  None if repulsion is None else repulsion.tau)

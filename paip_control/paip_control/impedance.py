@@ -55,6 +55,12 @@ def tool_rotation(yaw_rad: float, tilt_rad: float = 0.0) -> np.ndarray:
     return tilt @ down_rotation(yaw_rad)
 
 
+def tool_tilt_of(rot: np.ndarray) -> float:
+    """The tilt about world x of an orientation's tool axis (tool_rotation's tilt_rad), rad."""
+    axis = rot[:, 2]
+    return float(np.arctan2(axis[1], -axis[2]))
+
+
 def yaw_of_down_rotation(rot: np.ndarray) -> float:
     """The yaw of a tool-down orientation: the heading of its x axis in the world plane."""
     return float(np.arctan2(rot[1, 0], rot[0, 0]))

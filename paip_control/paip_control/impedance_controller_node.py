@@ -44,6 +44,9 @@ WARN_PERIOD_S = 2.0
 PARAMS = [
     *ARM_MODEL_PARAMS,
     ParamSpec('ee_height_m', 0.10, 'Height of the control point above the shelf, m.', 0.0, 1.0),
+    ParamSpec('tool_tilt_rate_rad_s', 0.2,
+              'The commanded tool tilt moves from the arm\'s own to tool_tilt_rad this fast '
+              '(a step turns the wrist past runaway_speed_rad_s), rad/s.', min=0.01, max=10.0),
     ParamSpec('stiffness_n_m', [300.0, 300.0, 600.0], 'Cartesian stiffness K (x, y, z), N/m.'),
     ParamSpec('damping_ns_m', [40.0, 40.0, 60.0], 'Cartesian damping D (x, y, z), N s/m.'),
     ParamSpec('rot_stiffness_nm_rad', [15.0, 15.0, 3.0],
@@ -153,6 +156,7 @@ class ImpedanceControllerNode(PaipNode):
         config = ControllerConfig(
             q_home=q_home,
             ee_height_m=p.ee_height_m, tool_tilt_rad=p.tool_tilt_rad,
+            tool_tilt_rate_rad_s=p.tool_tilt_rate_rad_s,
             speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,

@@ -8,6 +8,7 @@ from paip_control.impedance import (
     ImpedanceGains,
     down_rotation,
     rotation_error,
+    tool_tilt_of,
     yaw_of_down_rotation,
 )
 from paip_control.kinematics import ArmModel
@@ -348,3 +349,36 @@ def test_a_runaway_arm_is_not_commanded_until_it_is_slow_again():
         assert result.command is not None and result.state.value == 'TRACK'   # plan rejoined
     finally:
         arm.close()
+
+
+def tilt_from_home(rate_rad_s: float, seconds: float = 2.0) -> tuple[float, float, list[str]]:
+    """The arm started tool down with tool_tilt_rad 10 degrees: (final tilt, peak joint speed,
+    the states of the cycles)."""
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    ctl = ImpedanceController(arm, ControllerConfig(
+        q_home=HOME, tactile_timeout_s=0.0, plan_timeout_s=0.0, tool_tilt_rad=np.radians(10.0),
+        tool_tilt_rate_rad_s=rate_rad_s))
+    peak, states = 0.0, []
+    try:
+        for _ in range(int(seconds / DT)):
+            q, qd = sim.joints()
+            peak = max(peak, float(np.max(np.abs(qd))))
+            result = ctl.update(q, qd, sim.time_s)
+            states.append(result.state.value)
+            sim.step(np.zeros(7) if result.command is None else result.command.tau)
+        tilt = tool_tilt_of(arm.pose(sim.joints()[0])[1])
+    finally:
+        arm.close()
+        sim.close()
+    return tilt, peak, states
+
+
+def test_the_tool_tilts_from_the_start_pose_without_a_runaway_stop():
+    """The commanded tilt moves at tool_tilt_rate_rad_s from the arm's own (tool down at the
+    start): a step to 10 degrees turns the wrist past the runaway bound, the slewed one not."""
+    tilt, peak, states = tilt_from_home(0.2)
+    assert abs(tilt - np.radians(10.0)) < 0.01
+    assert peak < 1.0 and 'STOPPED' not in states
+    _, peak_step, states_step = tilt_from_home(1e3)
+    assert peak_step > 2.0 and 'STOPPED' in states_step

@@ -55,7 +55,8 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
         gravity = model.gravity(HOME)
     finally:
         model.close()
-    # At rest on its own reference the command is gravity compensation, joint by joint.
+    # At rest on its own reference the command is gravity compensation, joint by joint (the
+    # commanded tool tilt starts from the arm's own, tool down here, and slews from there).
     np.testing.assert_allclose(first.data, gravity, atol=0.5)
 
     # Reversed name order: the command comes back in the message's order. Answers arrive in
