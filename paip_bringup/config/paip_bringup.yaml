@@ -9,11 +9,13 @@
     workspace_min_xy: [0.30, 0.05]
     workspace_max_xy: [0.85, 0.60]
     grid_size: 100
-    # The tool tilted 10 degrees about world x, the wrist's top towards the entrance, for the
-    # controller and every planner's arm reach layer alike (paip_control.impedance.tool_rotation:
-    # tool down, the wrist is 6.0 to 6.7 cm ahead of the control point where the objects are
-    # touched, 5.3 cm at 10 degrees; E3's jammed cabinets stood 7 to 8 mm short of the target).
-    tool_tilt_rad: 0.1745
+    # The tool's tilt about world x, the wrist's top towards the entrance, for the controller
+    # and every planner's arm reach layer alike (paip_control.impedance.tool_rotation). 0 (tool
+    # down): at 0.1745 (10 degrees) the wrist's front stays at 5.3 cm where objects are touched
+    # and five of E3's jammed cabinets were solved, but its back leans 2.5 cm further towards
+    # the entrance at the tall objects' tops, and the demo cabinet held the arm 6.6 mm short of
+    # its target (docs/results/HISTORY.md, "The tool tilted 10 degrees").
+    tool_tilt_rad: 0.0
 
 sim_bridge:
   ros__parameters:

@@ -13,7 +13,7 @@
     ee_height_m: 0.10
     tool_tilt_rate_rad_s: 0.2     # rad/s the commanded tilt moves from the arm's own to tool_tilt_rad
     home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
-    tool_tilt_rad: 0.1745         # 10 deg: tool tilted about world x, top towards -y (all agree)
+    tool_tilt_rad: 0.0            # tool tilted about world x, top towards -y (all nodes agree)
     # Impedance law (world axes). 300 N/m in the plane: see architecture.md for why not 100.
     stiffness_n_m: [300.0, 300.0, 600.0]
     damping_ns_m: [40.0, 40.0, 60.0]

@@ -28,10 +28,10 @@ ARM_MODEL_PARAMS = (
               'Control point in the frame of that link, m (0: the link frame origin).',
               read_only=True),
     ParamSpec('home_joint_positions', HOME, 'Null-space posture (the bridge\'s home), rad.'),
-    ParamSpec('tool_tilt_rad', 0.1745,
+    ParamSpec('tool_tilt_rad', 0.0,
               'The tool axis tilted about world x from pointing down, its top towards the '
-              'entrance (-y), rad (0.1745: 10 degrees; 0: straight down): the controller holds '
-              'it and the arm reach layer assumes it.',
+              'entrance (-y), rad (0: straight down, the default; 0.1745: 10 degrees): the '
+              'controller holds it and the arm reach layer assumes it.',
               min=-0.5, max=0.5),
 )
 

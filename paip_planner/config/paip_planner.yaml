@@ -62,4 +62,4 @@
     ee_link_index: 6
     ee_offset_m: [0.0, 0.0, 0.0]
     home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
-    tool_tilt_rad: 0.1745         # 10 deg: tool tilted about world x, top towards -y (all agree)
+    tool_tilt_rad: 0.0            # tool tilted about world x, top towards -y (all nodes agree)
