@@ -69,7 +69,7 @@ class ArmClearance:
                  tilt_rad: float = 0.0) -> None:
         self.model = model
         self.q_home = np.asarray(q_home, dtype=float)
-        self.rot_down = tool_rotation(yaw_rad, tilt_rad)   # the controller's (tool_tilt_rad)
+        self.rot_tool = tool_rotation(yaw_rad, tilt_rad)   # as the controller holds it
         self.query_distance_m = query_distance_m
         client = model.client
         self._boxes = []
@@ -86,7 +86,7 @@ class ArmClearance:
         eye = np.eye(self.model.dof)
         for _ in range(SOLVE_ITERATIONS):
             x, rot = self.model.pose(q)
-            err = np.concatenate([goal - x, rotation_error(self.rot_down, rot)])
+            err = np.concatenate([goal - x, rotation_error(self.rot_tool, rot)])
             jac = self.model.jacobian(q)
             pinv = jac.T @ np.linalg.inv(jac @ jac.T + DLS_DAMPING ** 2 * np.eye(6))
             null_step = (eye - pinv @ jac) @ (POSTURE_GAIN * (self.q_home - q))
