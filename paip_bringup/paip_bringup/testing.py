@@ -2,14 +2,16 @@
 
 Registered as a pytest plugin by the repository's conftest.py, so every test in the workspace can
 ask for the ``ros_graph`` fixture. Each test gets its own ROS_DOMAIN_ID (reserved through
-``domain_coordinator``, so concurrent pytest runs on one machine never share a domain),
-localhost-only discovery, the fast-discovery Fast DDS profile and a temporary ROS_LOG_DIR. Nodes
+``domain_coordinator``, so concurrent pytest runs on one machine never share a domain, and taken
+round robin, so consecutive tests do not either), localhost-only discovery, the fast-discovery
+Fast DDS profile and a temporary ROS_LOG_DIR. Nodes
 run either in-process on this graph's executor or as subprocesses from their installed
 executables; every wait has a timeout and fails with a message that says what was awaited and
 what the started processes printed. Nothing here sleeps a fixed time to let the graph settle.
 """
 from __future__ import annotations
 
+import itertools
 import os
 import pathlib
 import signal
@@ -36,6 +38,16 @@ STOP_TIMEOUT_S = 10.0
 # a node's start-up until its subscriptions match, on a loaded machine (CI beside a
 # two-worker experiment: over 20 s)
 NODE_START_TIMEOUT_S = 90.0
+# The next domain to try, going round 1 to 100 over the whole pytest session. domain_coordinator's
+# own selector starts again at 1 for every reservation, so consecutive tests shared domain 1 and
+# one test counted an endpoint of the test before it, a participant still leaving (CI,
+# 2026-12-21). Taken round robin, a domain is reused only 100 tests later.
+_DOMAIN_CANDIDATES = itertools.count()
+
+
+def next_domain_candidate() -> int:
+    """A ROS_DOMAIN_ID from 1 to 100 for domain_coordinator to try reserving."""
+    return next(_DOMAIN_CANDIDATES) % 100 + 1
 
 
 def executable_path(package: str, executable: str) -> pathlib.Path:
@@ -320,7 +332,7 @@ def graph_environment(domain_id: int, log_dir: pathlib.Path) -> dict[str, str]:
 @pytest.fixture
 def ros_graph(tmp_path: pathlib.Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[RosGraph]:
     """A fresh, isolated ROS 2 graph for one test (see the module docstring)."""
-    with reserve_domain_id() as domain:
+    with reserve_domain_id(next_domain_candidate) as domain:
         for key, value in graph_environment(domain, tmp_path / 'ros_log').items():
             monkeypatch.setenv(key, value)
         graph = RosGraph(domain, tmp_path / 'ros_log')

@@ -10,6 +10,7 @@ from paip_bringup.episode_supervisor_node import RECORDED_TOPICS, SUMMARY_TOPICS
 
 pytestmark = pytest.mark.integration
 HIGH_RATE_TOPICS = ('/joint_states', '/paip/ee_odom', '/paip/tactile')
+SUPERVISOR_NODE = 'episode_supervisor'
 
 
 def start_supervisor(graph, **params):
@@ -18,17 +19,29 @@ def start_supervisor(graph, **params):
                                   params={'ready_timeout_s': 60.0, **params})
 
 
+def supervisor_subscribes(graph, topic: str) -> bool:
+    """Whether the supervisor's own node has a subscription to ``topic`` in the graph.
+
+    Counting every subscriber once failed in CI (2026-12-21) on an endpoint from outside this
+    test; the node name says whose a subscription is.
+    """
+    return any(info.node_name == SUPERVISOR_NODE
+               for info in graph.node.get_subscriptions_info_by_topic(topic))
+
+
 def test_without_a_bag_only_what_the_summary_reads_is_subscribed(ros_graph):
     node = start_supervisor(ros_graph)
     for topic in SUMMARY_TOPICS:
-        ros_graph.wait_for_subscribers(topic, timeout=30.0)
+        ros_graph.wait_until(lambda t=topic: supervisor_subscribes(ros_graph, t), 30.0,
+                             f'the supervisor subscribed to {topic}')
     for topic in HIGH_RATE_TOPICS:
-        assert ros_graph.node.count_subscribers(topic) == 0, topic
+        assert not supervisor_subscribes(ros_graph, topic), topic
     assert node.returncode is None
 
 
 def test_with_a_bag_every_recorded_topic_is_subscribed(ros_graph, tmp_path):
     node = start_supervisor(ros_graph, bag_path=str(tmp_path / 'bag'))
     for topic, _, _ in RECORDED_TOPICS:
-        ros_graph.wait_for_subscribers(topic, timeout=30.0)
+        ros_graph.wait_until(lambda t=topic: supervisor_subscribes(ros_graph, t), 30.0,
+                             f'the supervisor subscribed to {topic}')
     assert node.returncode is None

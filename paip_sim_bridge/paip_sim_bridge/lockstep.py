@@ -14,6 +14,14 @@ A controller answers every state it gets, so the answer to the newest state foll
 A controller that never got an older state (it was not yet subscribed, or its queue dropped
 it) would leave the bridge waiting: ``resync_s`` after the last command taken as late, the
 bridge steps with that command and the count starts again from zero.
+
+While that wait runs the bridge does not time out again (``resync_pending``): the controller
+is answering, only slowly. A time-out inside it dropped the late command for the hold and
+owed one more answer, and then the resync stepped with the hold and forgot both debts, so the
+answers still to come stepped the bridge again: two states in flight (CI, 2026-12-21, with a
+test controller answering 0.1 to 0.3 s after a late answer). And the node waits its own
+time-out for the resync, not less: one that fires while the newest answer is still on its way
+puts two states in flight as well.
 """
 from __future__ import annotations
 
@@ -38,6 +46,10 @@ class LockstepAnswers:
             return False
         self._resync_at = None
         return True
+
+    def resync_pending(self) -> bool:
+        """A late answer came and the wait for the next one runs: no time-out meanwhile."""
+        return self._resync_at is not None
 
     def resync_due(self, now_s: float) -> bool:
         """True once: no answer followed the last late one within resync_s (step with it)."""

@@ -39,10 +39,6 @@ TIMER_PERIOD_S = 0.001
 LOCKSTEP_POLL_S = 0.01
 MAX_BURST_WALL_S = 0.005
 MAX_LAG_S = 0.1
-# After a lockstep time-out, how long to wait for the answer to the newest state once the late
-# answer has come (lockstep.py): a controller answers at once (median 2 ms here), so 0.1 s only
-# matters for one that never got the older state.
-LOCKSTEP_RESYNC_S = 0.1
 MODES = ('paced', 'lockstep')
 
 PARAMS = [
@@ -170,7 +166,7 @@ class SimBridgeNode(PaipNode):
         self._answered = False
         self._commanded = False   # any effort command accepted yet (a controller is up)
         self._step_pending = False
-        self._answers = LockstepAnswers(min(LOCKSTEP_RESYNC_S, self.p.lockstep_timeout_s))
+        self._answers = LockstepAnswers(self.p.lockstep_timeout_s)
         self._published_wall = time.monotonic()
         self._pace_origin()
         self.publish_state(full=True)
@@ -329,8 +325,12 @@ class SimBridgeNode(PaipNode):
                 self._step_pending = False
                 self._step_and_publish()
             elif not self._answered and self._answers.resync_due(time.monotonic()):
+                self.get_logger().warn(
+                    'lockstep: no answer followed a late one within '
+                    f'{self.p.lockstep_timeout_s} s (the controller missed a state); stepping '
+                    'with the late one', throttle_duration_sec=WARN_THROTTLE_S)
                 self._answer_received()   # the late answer was the last: step with it
-            elif (not self._answered
+            elif (not self._answered and not self._answers.resync_pending()
                   and time.monotonic() - self._published_wall > self.p.lockstep_timeout_s):
                 self._report_unanswered()
                 if self._commanded:
@@ -374,7 +374,7 @@ class SimBridgeNode(PaipNode):
         """Apply the run-time tunable parameters (mode and pacing); the rest are read-only."""
         for parameter in parameters:
             setattr(self.p, parameter.name, parameter.value)
-        self._answers.resync_s = min(LOCKSTEP_RESYNC_S, self.p.lockstep_timeout_s)
+        self._answers.resync_s = self.p.lockstep_timeout_s
         self.timer.timer_period_ns = int(self._timer_period_s() * 1e9)
         self._pace_origin()
         self._published_wall = time.monotonic()

@@ -39,3 +39,13 @@ def test_reset_forgets_what_is_owed():
     answers.timed_out()
     answers.reset()
     assert answers.command(now_s=0.0)
+
+
+def test_no_time_out_while_the_wait_after_a_late_answer_runs():
+    answers = LockstepAnswers(resync_s=0.5)
+    answers.timed_out()
+    assert not answers.resync_pending()     # waiting for the late answer: time-outs count
+    assert not answers.command(now_s=1.0)   # the late answer came
+    assert answers.resync_pending()         # the controller answers: the node does not time out
+    assert answers.command(now_s=1.3)       # a slow answer to the newest state still steps
+    assert not answers.resync_pending()

@@ -1,5 +1,6 @@
 """The installed `sim_bridge` executable on a real ROS graph: topics, services, commands."""
 import math
+import queue
 import threading
 import time
 
@@ -112,30 +113,42 @@ def test_clock_proximity_ground_truth_and_scenario_services(ros_graph, tmp_path)
 
 
 class PushController(Node):
-    """Test-side controller: Cartesian impedance towards a goal moving at 0.1 m/s (sim time)."""
+    """Test-side controller: Cartesian impedance towards a goal moving at 0.1 m/s (sim time).
 
-    def __init__(self, context, goal_y, stall_every_steps=0, stall_s=0.0):
+    It answers on its own thread, in the order the states came, the way a controller process
+    would: a stall slept inside the subscription callback also held rclpy's executor, and the
+    answers after it then came up to a second late (here, 2026-12-21).
+    """
+
+    def __init__(self, context, goal_y, stall_every_steps=0, stall_s=0.0, slow_after_stall_s=0.0):
         super().__init__('push_controller', context=context)
         self.stall_every_steps, self.stall_s = stall_every_steps, stall_s
+        self.slow_after_stall_s = slow_after_stall_s
+        self.stalled = False
         self.client = pb.connect(pb.DIRECT)
         self.arm = Arm(self.client)
         self.arm.reset(HOME_JOINT_POSITIONS)
         self.start = self.arm.ee_state().position.copy()
         self.goal_y = goal_y
         self.t0 = None
-        self.lock = threading.Lock()
-        self.closed = False
+        self.states: queue.Queue = queue.Queue()
         self.pub = self.create_publisher(Float64MultiArray, '/paip/effort_command', 10)
-        self.create_subscription(JointState, '/joint_states', self.on_state, 10)
+        self.create_subscription(JointState, '/joint_states', self.states.put, 10)
+        self.worker = threading.Thread(target=self.run, daemon=True)
+        self.worker.start()
 
-    def on_state(self, msg):
-        with self.lock:
-            if not self.closed:
-                self.answer(msg)
+    def run(self):
+        while (msg := self.states.get()) is not None:
+            self.answer(msg)
+        pb.disconnect(self.client)
 
     def answer(self, msg):
         t = stamp_s(msg)
-        if self.stall_every_steps and round(t * 240.0) % self.stall_every_steps == 0:
+        if self.stalled:
+            time.sleep(self.slow_after_stall_s)   # the answer after the late one, slow too
+        self.stalled = bool(self.stall_every_steps
+                            and round(t * 240.0) % self.stall_every_steps == 0)
+        if self.stalled:
             time.sleep(self.stall_s)   # a controller stalled past the bridge's time-out
         self.t0 = t if self.t0 is None else self.t0
         self.arm.set_state(np.asarray(msg.position), np.asarray(msg.velocity))
@@ -144,9 +157,11 @@ class PushController(Node):
         self.pub.publish(Float64MultiArray(data=self.arm.impedance_torques(goal).tolist()))
 
     def close(self):
-        with self.lock:
-            self.closed = True
-            pb.disconnect(self.client)
+        """Stop answering (what is queued is dropped) and release PyBullet."""
+        while not self.states.empty():
+            self.states.get_nowait()
+        self.states.put(None)
+        self.worker.join(timeout=5.0)
 
 
 def push_into_the_front_box(ros_graph, tmp_path, controller, lockstep_timeout_s):
@@ -194,6 +209,23 @@ def test_a_controller_stalled_past_the_time_out_is_back_in_step(ros_graph, tmp_p
     stalling = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=20, stall_s=0.8)
     bridge = push_into_the_front_box(ros_graph, tmp_path, stalling, lockstep_timeout_s=0.5)
     assert 'no command answered' in bridge.output()   # the stalls did time out
+
+
+def test_a_slow_answer_after_a_late_one_does_not_step_the_bridge_twice(ros_graph, tmp_path):
+    """After a late answer the bridge waits its time-out for the next, and does not time out
+    meanwhile (lockstep.py).
+
+    It waited 0.1 s, and a time-out inside that wait dropped the late command and then the
+    resync forgot the answers still owed. With a controller slower than 0.1 s after its late
+    answer (a loaded CI machine) the bridge then had two or three states in flight, and the
+    push's skin normals came out along x or the wrist hit the box at 570 N (CI and here,
+    2026-12-21). 0.4 s is that slowness made certain; the 1 s time-out leaves 0.6 s for this
+    process's own delays (up to 0.3 s seen here between two answers).
+    """
+    slow = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=20, stall_s=1.5,
+                          slow_after_stall_s=0.4)
+    bridge = push_into_the_front_box(ros_graph, tmp_path, slow, lockstep_timeout_s=1.0)
+    assert 'missed a state' not in bridge.output()
 
 
 def test_malformed_effort_commands_are_refused(ros_graph, tmp_path):
