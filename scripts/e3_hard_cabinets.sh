@@ -10,7 +10,7 @@ out=${1:?usage: scripts/e3_hard_cabinets.sh OUT [options]}
 shift
 set +u; source env.sh; set -u  # colcon's setup scripts read unset variables
 mkdir -p "$out"
-cabinets="9:5 11:2 12:1 12:2 14:3 14:4 15:5"
+cabinets=${CABINETS:-"9:5 11:2 12:1 12:2 14:3 14:4 15:5"}   # CABINETS="N:S ..." picks others
 for c in $cabinets; do echo "$c"; done | xargs -P 2 -I{} bash -c '
   n=${1%%:*}; s=${1##*:}; shift
   paip experiment e3 --seed "$s" --episodes 1 --workers 1 --budget 60 \

@@ -24,6 +24,10 @@ from paip_control.safety import (
 MAX_CYCLE_DT_S = 0.05
 JUMP_RAD = 0.1               # a joint moving more than this between two states: a reset
 MAX_JOINT_SPEED_RAD_S = 10.0  # the URDF's joint velocity limit
+TILT_TRIGGERS = ('always', 'contact_ahead')
+# A contact is ahead of the wrist (or behind it) when the skin's normal, from the object into
+# the skin, points back along -y (or along +y) within 60 degrees.
+CONTACT_SIDE_COS = 0.5
 
 
 @dataclass
@@ -34,6 +38,8 @@ class ControllerConfig:
     ee_height_m: float = 0.10
     tool_tilt_rad: float = 0.0   # impedance.tool_rotation
     tool_tilt_rate_rad_s: float = 0.2   # the commanded tilt moves to tool_tilt_rad this fast
+    tool_tilt_trigger: str = 'always'   # TILT_TRIGGERS; ImpedanceController._tilt_goal
+    tool_tilt_contact_n: float = 2.0    # skin force that counts as a contact for the trigger
     speed_m_s: float = 0.05
     accel_m_s2: float = 0.25
     plan_timeout_s: float = 1.0
@@ -124,6 +130,9 @@ class ImpedanceController:
         self._press_m = 0.0
         self._press_goal: np.ndarray | None = None
         self._tilt_rad: float | None = None   # commanded tilt (None: take the arm's own)
+        self._tilted = False   # contact_ahead: an object met ahead of the wrist, none since behind
+        if config.tool_tilt_trigger not in TILT_TRIGGERS:
+            raise ValueError(f'tool_tilt_trigger must be one of {TILT_TRIGGERS}')
 
     def set_plan(self, points_xy: np.ndarray, now_s: float) -> None:
         """A new plan (N x 2 points in the shelf plane, N = 0 means stop) received at now_s."""
@@ -152,9 +161,31 @@ class ImpedanceController:
         self._press_m = 0.0
         self._press_goal = None
         self._tilt_rad = None
+        self._tilted = False
 
-    def _slew_tilt(self, rot: np.ndarray, dt_s: float) -> float:
-        """The tilt to command: from the arm's own towards tool_tilt_rad at a bounded rate.
+    def _tilt_goal(self, contact: Contact) -> float:
+        """The tilt to move to: tool_tilt_rad, or with contact_ahead only once it is needed.
+
+        Why: tilted 10 degrees the wrist's front stays within 5.3 cm of the control point up to
+        8 cm above it (6.7 cm tool down), which solved 5 of the 6 E3 cabinets where the front
+        held the arm short of its target; but its back leans 2.5 cm further towards the
+        entrance at the top, and the demo's water bottle behind the target then held the arm
+        6.6 mm short in two of two runs (HISTORY, "The tool tilted 10 degrees"). So with
+        contact_ahead the tool stays down until the skin meets an object ahead of the wrist,
+        and is down again once it meets one behind (a new episode starts down too).
+        """
+        cfg = self.config
+        if cfg.tool_tilt_trigger == 'always':
+            return cfg.tool_tilt_rad
+        if contact.force_n >= cfg.tool_tilt_contact_n:
+            if contact.normal[1] < -CONTACT_SIDE_COS:
+                self._tilted = True
+            elif contact.normal[1] > CONTACT_SIDE_COS:
+                self._tilted = False
+        return cfg.tool_tilt_rad if self._tilted else 0.0
+
+    def _slew_tilt(self, rot: np.ndarray, goal_rad: float, dt_s: float) -> float:
+        """The tilt to command: from the arm's own towards goal_rad at a bounded rate.
 
         Why: the arm starts (and is reset) tool down, and a 10 degree step of the orientation
         target turns the light wrist joints past the runaway bound (2.1 to 2.5 rad/s measured
@@ -164,7 +195,7 @@ class ImpedanceController:
         if self._tilt_rad is None:
             self._tilt_rad = tool_tilt_of(rot)
         step = cfg.tool_tilt_rate_rad_s * dt_s
-        self._tilt_rad += float(np.clip(cfg.tool_tilt_rad - self._tilt_rad, -step, step))
+        self._tilt_rad += float(np.clip(goal_rad - self._tilt_rad, -step, step))
         return self._tilt_rad
 
     def _press_at_end(self, goal: np.ndarray, arm_xy: np.ndarray, dt_s: float,
@@ -289,7 +320,7 @@ class ImpedanceController:
         x_d = np.array([position[0], position[1], self.config.ee_height_m])
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home,
-                        tilt_rad=self._slew_tilt(arm.rot, dt))
+                        tilt_rad=self._slew_tilt(arm.rot, self._tilt_goal(contact), dt))
         repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
         command = compute_torque(arm, target, self.config.gains,
                                  None if repulsion is None else repulsion.tau)

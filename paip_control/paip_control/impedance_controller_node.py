@@ -29,7 +29,7 @@ from paip_bringup.node_main import run_node
 from paip_bringup.ros_messages import stamp_seconds
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
 from paip_control.controller import (
-    ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
+    TILT_TRIGGERS, ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
 )
 from paip_control.impedance import ImpedanceGains, yaw_of_down_rotation
 from paip_control.arm_params import (ARM_MODEL_PARAMS, CABINET_HEIGHT, WORKSPACE_MAX,
@@ -47,6 +47,13 @@ PARAMS = [
     ParamSpec('tool_tilt_rate_rad_s', 0.2,
               'The commanded tool tilt moves from the arm\'s own to tool_tilt_rad this fast '
               '(a step turns the wrist past runaway_speed_rad_s), rad/s.', min=0.01, max=10.0),
+    ParamSpec('tool_tilt_trigger', 'always',
+              'always: hold tool_tilt_rad throughout; contact_ahead: tool down until the skin '
+              'meets an object ahead of the wrist (+y), tilted from then on until it meets '
+              'one behind it.', choices=TILT_TRIGGERS),
+    ParamSpec('tool_tilt_contact_n', 2.0,
+              'Skin force that counts as a contact for tool_tilt_trigger contact_ahead, N.',
+              min=0.0, max=100.0),
     ParamSpec('stiffness_n_m', [300.0, 300.0, 600.0], 'Cartesian stiffness K (x, y, z), N/m.'),
     ParamSpec('damping_ns_m', [40.0, 40.0, 60.0], 'Cartesian damping D (x, y, z), N s/m.'),
     ParamSpec('rot_stiffness_nm_rad', [15.0, 15.0, 3.0],
@@ -157,6 +164,7 @@ class ImpedanceControllerNode(PaipNode):
             q_home=q_home,
             ee_height_m=p.ee_height_m, tool_tilt_rad=p.tool_tilt_rad,
             tool_tilt_rate_rad_s=p.tool_tilt_rate_rad_s,
+            tool_tilt_trigger=p.tool_tilt_trigger, tool_tilt_contact_n=p.tool_tilt_contact_n,
             speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,

@@ -13,7 +13,9 @@ from paip_control.impedance import (
 )
 from paip_control.kinematics import ArmModel
 from paip_control.path_follower import PathFollower, project_onto_polyline
-from paip_control.safety import Contact, ContactSupervisor, SafetyConfig, strongest_contact
+from paip_control.safety import (
+    NO_CONTACT, Contact, ContactSupervisor, SafetyConfig, strongest_contact,
+)
 
 DT = 1.0 / 240.0
 L_PATH = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
@@ -351,27 +353,32 @@ def test_a_runaway_arm_is_not_commanded_until_it_is_slow_again():
         arm.close()
 
 
-def tilt_from_home(rate_rad_s: float, seconds: float = 2.0) -> tuple[float, float, list[str]]:
+def tilt_from_home(rate_rad_s: float, seconds: float = 2.0, trigger: str = 'always',
+                   contacts: tuple[Contact | None, ...] = (None,)
+                   ) -> tuple[float, float, list[str]]:
     """The arm started tool down with tool_tilt_rad 10 degrees: (final tilt, peak joint speed,
-    the states of the cycles)."""
+    the states of the cycles). With ``contacts``, each one is felt for ``seconds`` in turn
+    (None: no contact) and the tilt is the arm's at the end of each (a list)."""
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
     ctl = ImpedanceController(arm, ControllerConfig(
         q_home=HOME, tactile_timeout_s=0.0, plan_timeout_s=0.0, tool_tilt_rad=np.radians(10.0),
-        tool_tilt_rate_rad_s=rate_rad_s))
-    peak, states = 0.0, []
+        tool_tilt_rate_rad_s=rate_rad_s, tool_tilt_trigger=trigger))
+    peak, states, tilts = 0.0, [], []
     try:
-        for _ in range(int(seconds / DT)):
-            q, qd = sim.joints()
-            peak = max(peak, float(np.max(np.abs(qd))))
-            result = ctl.update(q, qd, sim.time_s)
-            states.append(result.state.value)
-            sim.step(np.zeros(7) if result.command is None else result.command.tau)
-        tilt = tool_tilt_of(arm.pose(sim.joints()[0])[1])
+        for contact in contacts:
+            for _ in range(int(seconds / DT)):
+                q, qd = sim.joints()
+                peak = max(peak, float(np.max(np.abs(qd))))
+                ctl.set_contact(contact or NO_CONTACT, sim.time_s)
+                result = ctl.update(q, qd, sim.time_s)
+                states.append(result.state.value)
+                sim.step(np.zeros(7) if result.command is None else result.command.tau)
+            tilts.append(tool_tilt_of(arm.pose(sim.joints()[0])[1]))
     finally:
         arm.close()
         sim.close()
-    return tilt, peak, states
+    return (tilts[0] if len(tilts) == 1 else tilts), peak, states
 
 
 def test_the_tool_tilts_from_the_start_pose_without_a_runaway_stop():
@@ -382,3 +389,17 @@ def test_the_tool_tilts_from_the_start_pose_without_a_runaway_stop():
     assert peak < 1.0 and 'STOPPED' not in states
     _, peak_step, states_step = tilt_from_home(1e3)
     assert peak_step > 2.0 and 'STOPPED' in states_step
+
+
+def test_with_contact_ahead_the_tool_tilts_after_a_touch_ahead_and_is_down_after_one_behind():
+    """tool_tilt_trigger contact_ahead: down without contact, tilted once an object is felt
+    ahead of the wrist (the skin's normal along -y), down again once one is felt behind it;
+    a contact from the side changes nothing."""
+    ahead = Contact(5.0, np.array([0.0, -1.0, 0.0]))
+    side = Contact(5.0, np.array([1.0, 0.0, 0.0]))
+    behind = Contact(5.0, np.array([0.0, 0.8, 0.6]))
+    tilts, peak, states = tilt_from_home(
+        0.2, seconds=1.5, trigger='contact_ahead',
+        contacts=(None, ahead, None, side, behind, side))
+    np.testing.assert_allclose(tilts, np.radians([0, 10, 10, 10, 0, 0]), atol=0.01)
+    assert peak < 1.0 and 'STOPPED' not in states
