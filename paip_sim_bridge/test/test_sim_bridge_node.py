@@ -206,8 +206,10 @@ def test_a_controller_stalled_past_the_time_out_is_back_in_step(ros_graph, tmp_p
     this test's impedance law then hit the box at 921 N and knocked it out of the cabinet
     (CI, 2026-12-21, after test-process stalls; reproduced with these 0.8 s stalls).
     """
-    stalling = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=20, stall_s=0.8)
-    bridge = push_into_the_front_box(ros_graph, tmp_path, stalling, lockstep_timeout_s=0.5)
+    # The time-out is 2 s, not the default 0.5: after a late answer the bridge waits that long
+    # for the next one, and this process, loaded in CI, once took over 0.5 s (CI of 560aeed).
+    stalling = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=40, stall_s=3.0)
+    bridge = push_into_the_front_box(ros_graph, tmp_path, stalling, lockstep_timeout_s=2.0)
     assert 'no command answered' in bridge.output()   # the stalls did time out
 
 
@@ -219,12 +221,12 @@ def test_a_slow_answer_after_a_late_one_does_not_step_the_bridge_twice(ros_graph
     resync forgot the answers still owed. With a controller slower than 0.1 s after its late
     answer (a loaded CI machine) the bridge then had two or three states in flight, and the
     push's skin normals came out along x or the wrist hit the box at 570 N (CI and here,
-    2026-12-21). 0.4 s is that slowness made certain; the 1 s time-out leaves 0.6 s for this
-    process's own delays (up to 0.3 s seen here between two answers).
+    2026-12-21). 0.8 s is that slowness made certain; the 2 s time-out leaves 1.2 s for this
+    process's own delays (over 0.5 s seen in CI between two answers).
     """
-    slow = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=20, stall_s=1.5,
-                          slow_after_stall_s=0.4)
-    bridge = push_into_the_front_box(ros_graph, tmp_path, slow, lockstep_timeout_s=1.0)
+    slow = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=40, stall_s=3.0,
+                          slow_after_stall_s=0.8)
+    bridge = push_into_the_front_box(ros_graph, tmp_path, slow, lockstep_timeout_s=2.0)
     assert 'missed a state' not in bridge.output()
 
 
