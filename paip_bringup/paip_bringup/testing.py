@@ -4,10 +4,10 @@ Registered as a pytest plugin by the repository's conftest.py, so every test in 
 ask for the ``ros_graph`` fixture. Each test gets its own ROS_DOMAIN_ID (reserved through
 ``domain_coordinator``, so concurrent pytest runs on one machine never share a domain, and taken
 round robin, so consecutive tests do not either), localhost-only discovery, the fast-discovery
-Fast DDS profile and a temporary ROS_LOG_DIR. Nodes
-run either in-process on this graph's executor or as subprocesses from their installed
-executables; every wait has a timeout and fails with a message that says what was awaited and
-what the started processes printed. Nothing here sleeps a fixed time to let the graph settle.
+Fast DDS profile and a temporary ROS_LOG_DIR. Nodes run either in-process on this graph's
+executor or as subprocesses from their installed executables; every wait has a timeout and
+fails with a message that says what was awaited and what the started processes printed.
+Nothing here sleeps a fixed time to let the graph settle.
 """
 from __future__ import annotations
 

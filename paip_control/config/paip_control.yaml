@@ -11,7 +11,7 @@
     ee_link_index: 6
     ee_offset_m: [0.0, 0.0, 0.0]
     ee_height_m: 0.10
-    tool_tilt_rate_rad_s: 0.2     # rad/s the commanded tilt moves from the arm's own to tool_tilt_rad
+    tool_tilt_rate_rad_s: 0.2     # rad/s the commanded tilt moves from the arm's own to its goal
     tool_tilt_trigger: always     # always | contact_ahead (tilted once the skin meets an object ahead)
     tool_tilt_contact_n: 2.0      # N of skin force that counts as that contact
     home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]

@@ -37,7 +37,7 @@ class ControllerConfig:
     q_home: np.ndarray
     ee_height_m: float = 0.10
     tool_tilt_rad: float = 0.0   # impedance.tool_rotation
-    tool_tilt_rate_rad_s: float = 0.2   # the commanded tilt moves to tool_tilt_rad this fast
+    tool_tilt_rate_rad_s: float = 0.2   # the commanded tilt moves to its goal this fast
     tool_tilt_trigger: str = 'always'   # TILT_TRIGGERS; ImpedanceController._tilt_goal
     tool_tilt_contact_n: float = 2.0    # skin force that counts as a contact for the trigger
     speed_m_s: float = 0.05

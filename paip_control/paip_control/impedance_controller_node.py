@@ -45,7 +45,7 @@ PARAMS = [
     *ARM_MODEL_PARAMS,
     ParamSpec('ee_height_m', 0.10, 'Height of the control point above the shelf, m.', 0.0, 1.0),
     ParamSpec('tool_tilt_rate_rad_s', 0.2,
-              'The commanded tool tilt moves from the arm\'s own to tool_tilt_rad this fast '
+              'The commanded tool tilt moves from the arm\'s own to its goal this fast '
               '(a step turns the wrist past runaway_speed_rad_s), rad/s.', min=0.01, max=10.0),
     ParamSpec('tool_tilt_trigger', 'always',
               'always: hold tool_tilt_rad throughout; contact_ahead: tool down until the skin '
