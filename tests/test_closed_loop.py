@@ -6,7 +6,8 @@ summary file. Lockstep keeps the episode deterministic and independent of machin
 """
 import json
 
-from paip_bringup.episode import ControllerActivity, controller_samples, perception_counts
+from paip_bringup.episode import (ControllerActivity, controller_samples, lockstep_counts,
+                                  perception_counts)
 from paip_bringup.recording import read_bag
 from paip_msgs.msg import EpisodeStatus, PlannerStats
 import pytest
@@ -39,6 +40,20 @@ def test_a_short_episode_reaches_its_target_without_catastrophe(ros_graph, tmp_p
     assert (out / 'bag' / 'metadata.yaml').exists()
     assert_controller_activity_matches_the_bag(summary, out / 'bag')
     assert_skin_frames_match_the_bag(summary, out / 'bag')
+    assert_lockstep_counts_match_the_bag(summary, out / 'bag')
+
+
+def assert_lockstep_counts_match_the_bag(summary: dict, bag) -> None:
+    """The bridge reported its lockstep counts, and the summary holds the episode's last.
+
+    The supervisor records each message before it reads it, and both stop at the episode's
+    end, so the bag's last bridge report is the one the summary was made from. (Whether a
+    time-out happened depends on this machine's load; that the count arrives does not.)
+    """
+    counts = [c for _, _, array in read_bag(bag, {'/diagnostics'})
+              for c in lockstep_counts(array)]
+    assert counts, 'the bridge published no diagnostics'
+    assert (summary['lockstep_timeouts'], summary['lockstep_resyncs']) == counts[-1]
 
 
 def assert_skin_frames_match_the_bag(summary: dict, bag) -> None:

@@ -25,6 +25,7 @@ def test_resume_runs_only_the_missing_episodes_and_refuses_other_settings(tmp_pa
     assert first.returncode == 0, first.stderr[-2000:]
     [seed0] = _lines(out)
     assert seed0['seed'] == 0 and seed0['outcome'] == 'timeout'
+    assert seed0['lockstep_timeouts'] >= 0 and seed0['lockstep_resyncs'] >= 0
     seed0_result = out / 'episodes' / 'objects_6-seed0' / 'episode.json'
     seed0_mtime = seed0_result.stat().st_mtime_ns
 
@@ -68,3 +69,17 @@ def test_a_missing_params_file_is_refused_before_anything_runs(tmp_path, capsys)
     assert exit_info.value.code == 2
     assert 'no such file' in capsys.readouterr().err
     assert not (tmp_path / 'o').exists()
+
+
+def test_the_summary_counts_episodes_out_of_step_and_reads_older_lines():
+    from paip_bringup.experiments import summary_table
+
+    line = {'condition': 'objects_6', 'planner': 'paip', 'success': True,
+            'catastrophic': False, 'sim_time_s': 10.0, 'replan_hz': 50.0}
+    lines = [dict(line, lockstep_timeouts=0, lockstep_resyncs=0),
+             dict(line, lockstep_timeouts=2, lockstep_resyncs=0),
+             dict(line, lockstep_timeouts=0, lockstep_resyncs=1),
+             line]                                   # written before the counts existed
+    table = summary_table(lines)
+    assert '| out of step |' in table.splitlines()[0]
+    assert table.splitlines()[2] == '| objects_6 | paip | 4 | 100.0% | 0 | 10.0 | 50.0 | 2 |'

@@ -10,12 +10,13 @@
     workspace_max_xy: [0.85, 0.60]
     grid_size: 100
     # The tool's tilt about world x, the wrist's top towards the entrance, for the controller
-    # and every planner's arm reach layer alike (paip_control.impedance.tool_rotation). 0 (tool
-    # down): at 0.1745 (10 degrees) the wrist's front stays at 5.3 cm where objects are touched
-    # and five of E3's jammed cabinets were solved, but its back leans 2.5 cm further towards
-    # the entrance at the tall objects' tops, and the demo cabinet held the arm 6.6 mm short of
-    # its target (docs/results/HISTORY.md, "The tool tilted 10 degrees").
-    tool_tilt_rad: 0.0
+    # and every planner's arm reach layer alike (paip_control.impedance.tool_rotation). At
+    # 0.1745 (10 degrees) the wrist's front stays at 5.3 cm where objects are touched, which
+    # solves the jams a few mm short of a target; but its back leans 2.5 cm further towards the
+    # entrance at the tall objects' tops, and held all the time it cost the demo cabinet
+    # (docs/results/HISTORY.md, "The tool tilted 10 degrees"). So the controller tilts only
+    # once held pressing on at such a jam (impedance_controller's tool_tilt_trigger below).
+    tool_tilt_rad: 0.1745
 
 sim_bridge:
   ros__parameters:
@@ -71,6 +72,11 @@ impedance_controller:
   ros__parameters:
     max_planar_force_n: 20.0
     force_limit_n: 25.0
+    # Tool down until the arm has been held 1 s pressing on past its plan's end against an
+    # object ahead, tilted by tool_tilt_rad from then on until a contact from behind
+    # (docs/results/HISTORY.md, "The tilt once held pressing ahead"; 'always' holds the tilt
+    # throughout, and with tool_tilt_rad 0 every trigger keeps the tool down).
+    tool_tilt_trigger: held_ahead
 
 tactile_estimator:
   ros__parameters:

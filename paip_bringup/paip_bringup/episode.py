@@ -48,6 +48,8 @@ class EpisodeSummary:
     backoff_s: float = 0.0               # sim time the controller backed off a contact
     tactile_frames: int = 0              # skin frames perception took in during the episode
     tactile_frames_missed: int = 0       # ... and those its stamps show it never got
+    lockstep_timeouts: int = 0           # bridge steps with the hold: an answer came late
+    lockstep_resyncs: int = 0            # ... and waits after a late answer that expired
     objects: list[ObjectReport] = field(default_factory=list)
 
     def to_dict(self) -> dict:
@@ -72,6 +74,8 @@ class EpisodeSummary:
             f'{self.body_guard_max_force_n:.1f} N), backing off a contact {self.backoff_s:.1f} s',
             f'perception: {self.tactile_frames} skin frames, {self.tactile_frames_missed} '
             f'missed ({missed_pct:.1f} %)',
+            f'lockstep: {self.lockstep_timeouts} time-outs, {self.lockstep_resyncs} expired '
+            'waits after a late answer',
         ]
         for o in touched:
             k, c, f = o.theta
@@ -152,15 +156,35 @@ def named_statuses(array, name: str):
             yield status, {kv.key: kv.value for kv in status.values}
 
 
-def perception_counts(array) -> list[tuple[int, int]]:
-    """(tactile_frames, tactile_frames_missed) of each perception status in a DiagnosticArray."""
+def integer_counts(array, name: str, keys: tuple[str, ...]) -> list[tuple[int, ...]]:
+    """The integer values under ``keys`` of each status ``name`` in a DiagnosticArray.
+
+    A status lacking one, or with one that does not parse, is skipped: diagnostics are text.
+    """
     counts = []
-    for _, values in named_statuses(array, PERCEPTION_DIAGNOSTICS):
+    for _, values in named_statuses(array, name):
         try:
-            counts.append((int(values['tactile_frames']), int(values['tactile_frames_missed'])))
+            counts.append(tuple(int(values[key]) for key in keys))
         except (KeyError, ValueError):
             continue
     return counts
+
+
+def perception_counts(array) -> list[tuple[int, int]]:
+    """(tactile_frames, tactile_frames_missed) of each perception status in a DiagnosticArray."""
+    return integer_counts(array, PERCEPTION_DIAGNOSTICS,
+                          ('tactile_frames', 'tactile_frames_missed'))
+
+
+BRIDGE_DIAGNOSTICS = 'sim_bridge'
+
+
+def lockstep_counts(array) -> list[tuple[int, int]]:
+    """(lockstep_timeouts, lockstep_resyncs) of each bridge status in a DiagnosticArray.
+
+    The bridge counts from its episode's start, so the newest report is the episode's count.
+    """
+    return integer_counts(array, BRIDGE_DIAGNOSTICS, ('lockstep_timeouts', 'lockstep_resyncs'))
 
 
 def controller_samples(array) -> list[tuple[float, str, float]]:

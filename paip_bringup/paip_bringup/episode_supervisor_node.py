@@ -22,7 +22,7 @@ from rclpy.serialization import deserialize_message
 
 from paip_bringup.episode import (STATE_NAMES, ControllerActivity, EpisodeSummary,
                                   ObjectReport, SkinFrameCount, TargetSequencer,
-                                  controller_samples, perception_counts)
+                                  controller_samples, lockstep_counts, perception_counts)
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.message_text import message_class
@@ -88,6 +88,7 @@ class EpisodeSupervisor(PaipNode):
         self.stats_count = 0
         self.controller_activity = ControllerActivity()
         self.skin_frames = SkinFrameCount()
+        self.lockstep = (0, 0)   # the bridge's (time-outs, expired waits) this episode
         self.start_sim_s: float | None = None
         self.start_wall = time.monotonic()
         self.goal_handle = None
@@ -127,6 +128,8 @@ class EpisodeSupervisor(PaipNode):
             self.controller_activity.add(*sample)
         for counts in perception_counts(array):
             self.skin_frames.add(*counts)
+        for counts in lockstep_counts(array):
+            self.lockstep = counts
 
     def _on_episode(self, status: EpisodeStatus) -> None:
         if self.episode is None or status.episode != self.episode.episode:
@@ -233,6 +236,7 @@ class EpisodeSupervisor(PaipNode):
             backoff_s=self.controller_activity.backoff_s,
             tactile_frames=self.skin_frames.frames,
             tactile_frames_missed=self.skin_frames.missed,
+            lockstep_timeouts=self.lockstep[0], lockstep_resyncs=self.lockstep[1],
             objects=self._object_reports())
 
     def _object_reports(self) -> list[ObjectReport]:

@@ -87,7 +87,10 @@ def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
             'backoff_s': summary.get('backoff_s', 0.0),
             # skin frames perception never got (absent from older summaries)
             'tactile_frames_missed': summary.get('tactile_frames_missed', 0),
-            'tactile_frames': summary.get('tactile_frames', 0)}
+            'tactile_frames': summary.get('tactile_frames', 0),
+            # steps the bridge took without the answer in lockstep (absent from older lines)
+            'lockstep_timeouts': summary.get('lockstep_timeouts', 0),
+            'lockstep_resyncs': summary.get('lockstep_resyncs', 0)}
 
 
 def run_settings(args: argparse.Namespace) -> dict:
@@ -126,20 +129,31 @@ def resumable_lines(out: pathlib.Path, settings: dict) -> list[dict]:
     return [line for line in lines if not str(line['outcome']).startswith('error:')]
 
 
+def out_of_step(line: dict) -> bool:
+    """The episode's bridge stepped without an answer after its controller was up."""
+    return line.get('lockstep_timeouts', 0) > 0 or line.get('lockstep_resyncs', 0) > 0
+
+
 def summary_table(lines: list[dict]) -> str:
-    """Markdown: success rate, catastrophes, times and replan rate per condition."""
+    """Markdown: success rate, catastrophes, times and replan rate per condition.
+
+    'out of step' counts the episodes whose bridge stepped at least once without the
+    controller's answer in lockstep (a late answer, DIR/episodes.jsonl's lockstep_timeouts):
+    the number that says whether a condition's results ran as designed.
+    """
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for line in lines:
         groups[(line['condition'], line['planner'])].append(line)
     rows = ['| condition | planner | episodes | success | catastrophic | sim time (s, mean) '
-            '| replan (Hz, mean) |', '|---|---|---|---|---|---|---|']
+            '| replan (Hz, mean) | out of step |', '|---|---|---|---|---|---|---|---|']
     for (condition, planner), group in groups.items():
         n = len(group)
         rows.append(
             f'| {condition} | {planner} | {n} | {sum(g["success"] for g in group) / n:.1%} | '
             f'{sum(g["catastrophic"] for g in group)} | '
             f'{sum(g["sim_time_s"] for g in group) / n:.1f} | '
-            f'{sum(g["replan_hz"] for g in group) / n:.1f} |')
+            f'{sum(g["replan_hz"] for g in group) / n:.1f} | '
+            f'{sum(out_of_step(g) for g in group)} |')
     return '\n'.join(rows) + '\n'
 
 

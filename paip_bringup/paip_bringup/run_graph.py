@@ -135,7 +135,8 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps({k: summary[k] for k in ('outcome', 'success', 'catastrophic',
                                                'sim_time_s', 'replan_hz', 'max_contact_force_n',
                                                'body_guard_s', 'backoff_s', 'tactile_frames',
-                                               'tactile_frames_missed')}))
+                                               'tactile_frames_missed', 'lockstep_timeouts',
+                                               'lockstep_resyncs')}))
     return 0 if summary['success'] else 1
 
 

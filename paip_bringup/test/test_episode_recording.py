@@ -10,7 +10,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from paip_bringup.episode import (ControllerActivity, EpisodeSummary, ObjectReport,
                                   SkinFrameCount, TargetSequencer, controller_samples,
-                                  perception_counts)
+                                  lockstep_counts, perception_counts)
 from paip_bringup.graph import BASELINE_PLANNER, PAIP_PLANNER, graph_nodes
 from paip_bringup.picture import load_trace, save_animation, save_picture
 from paip_bringup.recording import BagRecorder, read_bag
@@ -82,15 +82,20 @@ def test_skin_frame_count_starts_at_the_first_report_of_the_episode():
     assert (count.frames, count.missed) == (120, 0)
 
 
-def test_perception_counts_read_only_perception_and_skip_bad_text():
-    def status(name, frames, missed):
-        return DiagnosticStatus(name=name, values=[
-            KeyValue(key='tactile_frames', value=frames),
-            KeyValue(key='tactile_frames_missed', value=missed)])
-    array = DiagnosticArray(status=[status('tactile_estimator', '900', '12'),
+@pytest.mark.parametrize('read, name, keys, expected', [
+    (perception_counts, 'tactile_estimator', ('tactile_frames', 'tactile_frames_missed'),
+     [(900, 12)]),
+    (lockstep_counts, 'sim_bridge', ('lockstep_timeouts', 'lockstep_resyncs'), [(900, 12)]),
+])
+def test_diagnostic_counts_read_only_their_node_and_skip_bad_text(read, name, keys, expected):
+    def status(node, first, second):
+        return DiagnosticStatus(name=node, values=[KeyValue(key=keys[0], value=first),
+                                                   KeyValue(key=keys[1], value=second)])
+    array = DiagnosticArray(status=[status(name, '900', '12'),
                                     status('impedance_controller', '5', '5'),
-                                    status('tactile_estimator', 'many', '1')])
-    assert perception_counts(array) == [(900, 12)]
+                                    status(name, 'many', '1'),
+                                    DiagnosticStatus(name=name)])
+    assert read(array) == expected
 
 
 def test_summary_says_what_the_controller_did():
@@ -100,6 +105,8 @@ def test_summary_says_what_the_controller_did():
     assert 'backing off a contact 0.5 s' in text
     text = EpisodeSummary(tactile_frames=950, tactile_frames_missed=50).describe()
     assert 'perception: 950 skin frames, 50 missed (5.0 %)' in text
+    text = EpisodeSummary(lockstep_timeouts=2, lockstep_resyncs=1).describe()
+    assert 'lockstep: 2 time-outs, 1 expired waits after a late answer' in text
 
 
 def test_the_loop_swaps_only_the_planner():

@@ -24,10 +24,12 @@ from paip_control.safety import (
 MAX_CYCLE_DT_S = 0.05
 JUMP_RAD = 0.1               # a joint moving more than this between two states: a reset
 MAX_JOINT_SPEED_RAD_S = 10.0  # the URDF's joint velocity limit
-TILT_TRIGGERS = ('always', 'contact_ahead')
+TILT_TRIGGERS = ('always', 'contact_ahead', 'held_ahead')
 # A contact is ahead of the wrist (or behind it) when the skin's normal, from the object into
 # the skin, points back along -y (or along +y) within 60 degrees.
 CONTACT_SIDE_COS = 0.5
+# held_ahead: the control point slower than this counts as held, m/s.
+HELD_SPEED_M_S = 0.005
 
 
 @dataclass
@@ -40,6 +42,7 @@ class ControllerConfig:
     tool_tilt_rate_rad_s: float = 0.2   # the commanded tilt moves to its goal this fast
     tool_tilt_trigger: str = 'always'   # TILT_TRIGGERS; ImpedanceController._tilt_goal
     tool_tilt_contact_n: float = 2.0    # skin force that counts as a contact for the trigger
+    tool_tilt_held_s: float = 1.0       # held_ahead: held this long pressing ahead, then tilt
     speed_m_s: float = 0.05
     accel_m_s2: float = 0.25
     plan_timeout_s: float = 1.0
@@ -131,6 +134,7 @@ class ImpedanceController:
         self._press_goal: np.ndarray | None = None
         self._tilt_rad: float | None = None   # commanded tilt (None: take the arm's own)
         self._tilted = False   # contact_ahead: an object met ahead of the wrist, none since behind
+        self._held_s = 0.0     # held_ahead: sim time held pressing on past the plan's end
         if config.tool_tilt_trigger not in TILT_TRIGGERS:
             raise ValueError(f'tool_tilt_trigger must be one of {TILT_TRIGGERS}')
 
@@ -162,8 +166,9 @@ class ImpedanceController:
         self._press_goal = None
         self._tilt_rad = None
         self._tilted = False
+        self._held_s = 0.0
 
-    def _tilt_goal(self, contact: Contact) -> float:
+    def _tilt_goal(self, contact: Contact, arm, dt_s: float) -> float:
         """The tilt to move to: tool_tilt_rad, or with contact_ahead only once it is needed.
 
         Why: tilted 10 degrees the wrist's front stays within 5.3 cm of the control point up to
@@ -172,16 +177,29 @@ class ImpedanceController:
         entrance at the top, and the demo's water bottle behind the target then held the arm
         6.6 mm short in two of two runs (HISTORY, "The tool tilted 10 degrees"). So with
         contact_ahead the tool stays down until the skin meets an object ahead of the wrist,
-        and is down again once it meets one behind (a new episode starts down too).
+        and is down again once it meets one behind (a new episode starts down too). That
+        tilted at the first touch, 4.5 s into the demo, and lost as many E3 cabinets as it
+        won (run 9). held_ahead waits for the case the tilt is for: the arm held (slower than
+        HELD_SPEED_M_S) for tool_tilt_held_s while it presses on past the end of its plan
+        against an object ahead, the jam a few millimetres short of a target (the bags of 11
+        s2 and 12 s1: 7 and 8 mm short at 17 to 18 N).
         """
         cfg = self.config
         if cfg.tool_tilt_trigger == 'always':
             return cfg.tool_tilt_rad
-        if contact.force_n >= cfg.tool_tilt_contact_n:
-            if contact.normal[1] < -CONTACT_SIDE_COS:
-                self._tilted = True
-            elif contact.normal[1] > CONTACT_SIDE_COS:
-                self._tilted = False
+        touching = contact.force_n >= cfg.tool_tilt_contact_n
+        ahead = touching and contact.normal[1] < -CONTACT_SIDE_COS
+        behind = touching and contact.normal[1] > CONTACT_SIDE_COS
+        if cfg.tool_tilt_trigger == 'held_ahead':
+            # the arm's speed (J qd) only here: the other triggers need none, every cycle
+            held = (ahead and self._press_m > 0.0
+                    and float(np.linalg.norm(arm.xd[:2])) < HELD_SPEED_M_S)
+            self._held_s = self._held_s + dt_s if held else 0.0
+            ahead = self._held_s >= cfg.tool_tilt_held_s
+        if ahead:
+            self._tilted = True
+        elif behind:
+            self._tilted = False
         return cfg.tool_tilt_rad if self._tilted else 0.0
 
     def _slew_tilt(self, rot: np.ndarray, goal_rad: float, dt_s: float) -> float:
@@ -320,7 +338,8 @@ class ImpedanceController:
         x_d = np.array([position[0], position[1], self.config.ee_height_m])
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home,
-                        tilt_rad=self._slew_tilt(arm.rot, self._tilt_goal(contact), dt))
+                        tilt_rad=self._slew_tilt(arm.rot, self._tilt_goal(contact, arm, dt),
+                                                 dt))
         repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
         command = compute_torque(arm, target, self.config.gains,
                                  None if repulsion is None else repulsion.tau)

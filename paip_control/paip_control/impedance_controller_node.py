@@ -50,10 +50,16 @@ PARAMS = [
     ParamSpec('tool_tilt_trigger', 'always',
               'always: hold tool_tilt_rad throughout; contact_ahead: tool down until the skin '
               'meets an object ahead of the wrist (+y), tilted from then on until it meets '
-              'one behind it.', choices=TILT_TRIGGERS),
+              'one behind it; held_ahead: tool down until the arm has been held '
+              'tool_tilt_held_s pressing on past its plan\'s end against an object ahead, '
+              'tilted from then on until it meets one behind.', choices=TILT_TRIGGERS),
     ParamSpec('tool_tilt_contact_n', 2.0,
-              'Skin force that counts as a contact for tool_tilt_trigger contact_ahead, N.',
-              min=0.0, max=100.0),
+              'Skin force that counts as a contact for tool_tilt_trigger contact_ahead or '
+              'held_ahead, N.', min=0.0, max=100.0),
+    ParamSpec('tool_tilt_held_s', 1.0,
+              'tool_tilt_trigger held_ahead: sim seconds held (control point slower than '
+              '5 mm/s) pressing on against an object ahead before the tool tilts.',
+              min=0.0, max=60.0),
     ParamSpec('stiffness_n_m', [300.0, 300.0, 600.0], 'Cartesian stiffness K (x, y, z), N/m.'),
     ParamSpec('damping_ns_m', [40.0, 40.0, 60.0], 'Cartesian damping D (x, y, z), N s/m.'),
     ParamSpec('rot_stiffness_nm_rad', [15.0, 15.0, 3.0],
@@ -165,6 +171,7 @@ class ImpedanceControllerNode(PaipNode):
             ee_height_m=p.ee_height_m, tool_tilt_rad=p.tool_tilt_rad,
             tool_tilt_rate_rad_s=p.tool_tilt_rate_rad_s,
             tool_tilt_trigger=p.tool_tilt_trigger, tool_tilt_contact_n=p.tool_tilt_contact_n,
+            tool_tilt_held_s=p.tool_tilt_held_s,
             speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
             plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,

@@ -403,3 +403,42 @@ def test_with_contact_ahead_the_tool_tilts_after_a_touch_ahead_and_is_down_after
         contacts=(None, ahead, None, side, behind, side))
     np.testing.assert_allclose(tilts, np.radians([0, 10, 10, 10, 0, 0]), atol=0.01)
     assert peak < 1.0 and 'STOPPED' not in states
+
+
+def tilt_after_pressing(contact: Contact | None, held: bool, seconds: float = 1.5) -> float:
+    """held_ahead: the arm's tilt once it has pressed towards a plan end 1 cm ahead for
+    ``seconds`` (held: the joints read still, as against a jammed object; else the simulated
+    arm moves freely) with ``contact`` felt, and then moved freely for 2 s without contact.
+    The reference reaches the plan's end after about 0.3 s, and the press begins there."""
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    ctl = ImpedanceController(arm, ControllerConfig(
+        q_home=HOME, tactile_timeout_s=0.0, plan_timeout_s=0.0, tool_tilt_rad=np.radians(10.0),
+        tool_tilt_trigger='held_ahead', tool_tilt_held_s=1.0))
+    start = arm.pose(HOME)[0][:2]
+    ctl.set_plan(np.array([start, start + [0.0, 0.01]]), 0.0)
+    t_s = 0.0
+    try:
+        for phase_contact, phase_s, still in ((contact, seconds, held), (None, 2.0, False)):
+            for _ in range(int(phase_s / DT)):
+                q, qd = sim.joints()
+                ctl.set_contact(phase_contact or NO_CONTACT, t_s)
+                result = ctl.update(q, np.zeros(7) if still else qd, t_s)
+                if not still:
+                    sim.step(np.zeros(7) if result.command is None else result.command.tau)
+                t_s += DT
+        return tool_tilt_of(arm.pose(sim.joints()[0])[1])
+    finally:
+        arm.close()
+        sim.close()
+
+
+def test_with_held_ahead_the_tool_tilts_only_once_held_pressing_on_an_object_ahead():
+    """tool_tilt_trigger held_ahead: the tilt is for the jam just short of a target, so a
+    touch ahead while the arm moves, or a hold without contact, leaves the tool down; held
+    1 s pressing on past the plan's end with an object ahead tilts it, and it stays tilted."""
+    ahead = Contact(5.0, np.array([0.0, -1.0, 0.0]))
+    assert abs(tilt_after_pressing(ahead, held=True) - np.radians(10.0)) < 0.01
+    assert abs(tilt_after_pressing(ahead, held=True, seconds=1.0)) < 0.01   # not yet 1 s
+    assert abs(tilt_after_pressing(None, held=True)) < 0.01
+    assert abs(tilt_after_pressing(ahead, held=False)) < 0.01

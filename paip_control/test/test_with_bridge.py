@@ -9,6 +9,7 @@ import pathlib
 import numpy as np
 import pytest
 
+from paip_bringup.episode import CONTROLLER_DIAGNOSTICS, named_statuses
 from paip_bringup.ros_messages import path_msg, stamp_seconds
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
@@ -30,8 +31,18 @@ def stamp_s(msg):
     return stamp_seconds(msg.header.stamp)
 
 
-def controller_status(msg):
-    return {'state': msg.status[0].message} | {kv.key: kv.value for kv in msg.status[0].values}
+def controller_status(msg) -> dict:
+    """The controller's status in a /diagnostics array ({} when it holds none: the bridge
+    publishes its own status there too)."""
+    for status, values in named_statuses(msg, CONTROLLER_DIAGNOSTICS):
+        return {'state': status.message} | values
+    return {}
+
+
+def last_controller_status(collector) -> dict:
+    """The newest controller status the collector has received."""
+    statuses = [controller_status(m) for m in collector.snapshot()]
+    return [s for s in statuses if s][-1]
 
 
 def start_loop(ros_graph, scenario):
@@ -59,7 +70,7 @@ def run_l_path(ros_graph, topics, sim_seconds):
     start = stamp_s(topics['odom'].latest)
     # Again until the controller reports TRACK: the same plan again is a seamless switch.
     publish_until(ros_graph, pub, path_msg(L_PATH),
-                  lambda: any(controller_status(m)['state'] == 'TRACK'
+                  lambda: any(controller_status(m).get('state') == 'TRACK'
                               for m in topics['diag'].messages), what='TRACK')
 
     def done(_msg):
@@ -116,7 +127,7 @@ def test_empty_cabinet_l_path_tracked_under_5_mm_rms_and_stops_at_the_end(ros_gr
     speed = np.linalg.norm([topics['odom'].latest.twist.twist.linear.x,
                             topics['odom'].latest.twist.twist.linear.y])
     assert speed < 0.005
-    status = controller_status(topics['diag'].latest)
+    status = last_controller_status(topics['diag'])
     assert status['state'] == 'HOLD' and status['reason'] == 'at end of plan'
 
 
@@ -136,7 +147,7 @@ def test_fixed_box_is_never_pressed_beyond_the_force_limit(ros_graph):
     sustained = sustained_tactile_force(topics)
     assert 3.0 < sustained < FORCE_LIMIT_N          # it pressed, but never beyond the limit
     assert max_tactile_force(topics) < 1.25 * FORCE_LIMIT_N   # onset impulses stay small too
-    states = {controller_status(m)['state'] for m in topics['diag'].messages}
+    states = {controller_status(m).get('state') for m in topics['diag'].messages}
     assert states & {'HOLD', 'BACKOFF'}
     odom = topics['odom'].latest.pose.pose.position
     assert odom.x < 0.70                            # it did not get through the box
@@ -165,7 +176,7 @@ def test_replanning_at_50_hz_is_seamless_and_a_stale_plan_holds(ros_graph):
         ros_graph.wait_until(lambda: len(refs.messages) > seen + 4, 30.0,  # noqa: B023
                              'the loop to run on')
     assert replans > 20
-    stale = diag.wait_for(1, timeout=30.0, predicate=lambda m: controller_status(m)['reason']
+    stale = diag.wait_for(1, timeout=30.0, predicate=lambda m: controller_status(m).get('reason')
                           == 'plan stale')[0]
     stale_s = stamp_s(stale)
     ros_graph.wait_until(lambda: stamp_s(refs.latest) > stale_s + 0.5, 30.0, '0.5 s more')

@@ -21,6 +21,12 @@
     # (the paper's rule alone). Off: on the demo cabinet it left the plastic bottle in front of
     # the target for the next push to carry on (HISTORY.md, "A perception push that ends at 4 cm")
     perception_push_max_m: 0.0
+    # with the wrist at the perceived object (within perception_reach_m of its footprint), Tr(P)
+    # must fall by perception_stall_gain every perception_stall_s, or its estimate is used as
+    # it is (force without motion; an object not where the pool has it); 0 s: off
+    perception_stall_s: 4.0
+    perception_stall_gain: 0.2
+    perception_reach_m: 0.07
     inflation_radius_m: 0.03      # cells this close to an inoperable cell cost at least...
     inflation_cost: 0.9           # ...this (the wrist around the planned point); 0 m: off
     progress_movement_m: 0.02     # heading for the target, the arm must move this far...

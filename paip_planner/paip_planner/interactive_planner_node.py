@@ -62,6 +62,16 @@ PARAMS = (
               'A perception push ends once the object has moved this far (its estimate is then '
               'used as it is), m; 0 (the default): only at T_conf or perception_timeout_s.',
               min=0.0, max=1.0),
+    ParamSpec('perception_stall_s', 4.0,
+              'With the wrist at the perceived object, sim seconds over which Tr(P) must fall '
+              'by perception_stall_gain, or its estimate is used as it is (force without '
+              'motion, or an object not where the pool has it); 0: off.', min=0.0, max=1e6),
+    ParamSpec('perception_stall_gain', 0.2,
+              'Fraction by which Tr(P) must fall over perception_stall_s.', min=0.0, max=1.0),
+    ParamSpec('perception_reach_m', 0.07,
+              'The wrist counts as at the perceived object within this distance of its '
+              'footprint (the control point; the wrist radius is about 0.055), m.',
+              min=0.0, max=0.5),
     ParamSpec('inflation_radius_m', 0.03,
               'Cells this close to an inoperable cell cost at least inflation_cost (the wrist '
               'around the planned point), m; 0: off.', min=0.0, max=0.2),
@@ -148,7 +158,10 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
                                          self.p.perception_timeout_s,
                                          self.p.unreachable_confirm_s, self._staging_config(),
-                                         self.p.perception_push_max_m)
+                                         self.p.perception_push_max_m,
+                                         self.p.perception_stall_s,
+                                         self.p.perception_stall_gain,
+                                         self.p.perception_reach_m)
         self.progress = ProgressChecker(self.p.progress_movement_m,
                                         self.p.progress_time_allowance_s)
         self.nogo = NoGoMarks(self.p.nogo_radius_m / self.frame.resolution_m)

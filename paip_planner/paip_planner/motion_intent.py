@@ -9,8 +9,8 @@ Rules, in order:
    crossing the object's operable cells.
 2. An object being perceived stays the target until it is settled: modelled (state MODELLED,
    or ESTIMATING with Tr(P) <= T_conf), found inoperable, perceived for longer than
-   perception_timeout_s, or pushed perception_push_max_m since its perception began: no
-   flapping between objects while estimating.
+   perception_timeout_s, pushed perception_push_max_m since its perception began, or stalled
+   (below): no flapping between objects while estimating.
 3. Otherwise the first unsettled object (nearest the end effector) whose footprint, grown by a
    margin, touches the current path becomes the target (PERCEPTION).
 
@@ -25,7 +25,15 @@ perception push heads for the object's centroid, so it carries the object along 
 slides, and the estimate may take far longer than the motion it needs (the Fig. 8 cabinet,
 2 of 9 runs on 2026-12-21: the plastic bottle slid left on first contact and was carried 10 cm
 forward, over the task target and against the can, where it jammed and was proven
-inoperable). After the push length, too, the estimate is used as it is.
+inoperable). After the push length, too, the estimate is used as it is. Why a stall: the
+time limit is the worst case, and most of it is spent where perceiving has stopped paying.
+With the wrist at the object (within ``perception_reach_m`` of its footprint), Tr(P) that
+falls by less than ``perception_stall_gain`` over ``perception_stall_s`` is the same force
+without motion, found sooner; and an object the pool places where the wrist already stands,
+untouched, is not there (E3 objects_15 seed 5, 2026-12-22: 15 s of a 60 s episode at the
+centroid of a proximity-only object, 0 samples; and two jammed objects perceived 15 s each,
+Tr(P) still 507 and 935). The clock runs only with the wrist at the object, so the way there
+does not count.
 4. Otherwise MOTION to the task target; a planner that proves the task target unreachable turns
    that into UNREACHABLE: at once when the target lies outside the map, and after the proof
    has held for unreachable_confirm_s when it rests on the map (not connected, goal in an
@@ -48,6 +56,7 @@ planner's jam_recovery), the jammed direction is known and excluded.
 """
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -142,9 +151,15 @@ class MotionIntention:
 
     def __init__(self, t_conf: float, margin_m: float = 0.005,
                  perception_timeout_s: float = float('inf'), unreachable_confirm_s: float = 0.0,
-                 staging: StagingConfig | None = None, perception_push_max_m: float = 0.0):
+                 staging: StagingConfig | None = None, perception_push_max_m: float = 0.0,
+                 perception_stall_s: float = 0.0, perception_stall_gain: float = 0.2,
+                 perception_reach_m: float = 0.07):
         self.staging = staging
         self.perception_push_max_m = perception_push_max_m   # 0: no push-length limit
+        self.perception_stall_s = perception_stall_s         # 0: no stall rule
+        self.perception_stall_gain = perception_stall_gain
+        self.perception_reach_m = perception_reach_m
+        self._traces: deque[tuple[float, float]] = deque()   # (now_s, Tr(P)) at the object
         self._push: PushPlan | None = None
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
@@ -207,7 +222,7 @@ class MotionIntention:
         by_id = {obj.id: obj for obj in objects}
         focus = by_id.get(self.focus_id) if self.focus_id is not None else None
         if focus is not None and not self.settled(focus):
-            self._end_perception_at_limits(focus, now_s)
+            self._end_perception_at_limits(focus, now_s, ee_xy)
         if focus is not None and not self.settled(focus):
             return self._through_staging(
                 Intent(PERCEPTION, focus.centroid.copy(), focus.id,
@@ -221,6 +236,7 @@ class MotionIntention:
             chosen = min(candidates, key=lambda o: float(np.linalg.norm(o.centroid - origin)))
             self.focus_id = chosen.id
             self._focus_since_s, self._focus_start = now_s, chosen.displacement.copy()
+            self._traces.clear()
             return self._through_staging(
                 Intent(PERCEPTION, chosen.centroid.copy(), chosen.id,
                        f'unmodelled object {chosen.id} lies on the path'),
@@ -235,19 +251,40 @@ class MotionIntention:
                 return intent
         return plain
 
-    def _end_perception_at_limits(self, focus: PoolObject, now_s: float | None) -> None:
-        """Settle the focus object once perceived perception_timeout_s or pushed far enough."""
+    def _end_perception_at_limits(self, focus: PoolObject, now_s: float | None,
+                                  ee_xy: np.ndarray | None = None) -> None:
+        """Settle the focus object: perceived too long, pushed far enough, or stalled."""
         pushed_m = float(np.linalg.norm(focus.displacement - self._focus_start))
         if (now_s is not None and self._focus_since_s is not None
                 and now_s - self._focus_since_s > self.perception_timeout_s):
             why = f'perceived for {now_s - self._focus_since_s:.1f} s'
         elif 0.0 < self.perception_push_max_m <= pushed_m:
             why = f'pushed {pushed_m * 100:.1f} cm'
+        elif self._perception_stalled(focus, now_s, ee_xy):
+            why = (f'stalled (Tr(P) fell less than {self.perception_stall_gain:.0%} in '
+                   f'{self.perception_stall_s:.1f} s with the wrist at it)')
         else:
             return
         self._perception_ended.add(focus.id)
         self.perception_note = (f'perception of object {focus.id} ended, {why}: its estimate '
                                 f'(Tr(P) = {focus.trace:.3g}) is used as it is')
+
+    def _perception_stalled(self, focus: PoolObject, now_s: float | None,
+                            ee_xy: np.ndarray | None) -> bool:
+        """Tr(P) fell by less than the stall gain over the last stall_s at the object."""
+        if self.perception_stall_s <= 0.0 or now_s is None or ee_xy is None:
+            return False
+        shape = focus.footprint if len(focus.footprint) >= 3 else focus.centroid[None, :]
+        if polyline_polygon_distance(np.asarray(ee_xy, dtype=float)[None, :],
+                                     shape) > self.perception_reach_m:
+            self._traces.clear()   # not at it (yet, or any more): the clock starts again
+            return False
+        self._traces.append((now_s, focus.trace))
+        while len(self._traces) > 1 and now_s - self._traces[1][0] >= self.perception_stall_s:
+            self._traces.popleft()   # keep the newest record at least stall_s old first
+        then_s, then_trace = self._traces[0]
+        return (now_s - then_s >= self.perception_stall_s and np.isfinite(then_trace)
+                and focus.trace > (1.0 - self.perception_stall_gain) * then_trace)
 
     def _clearing_order(self, task_target: np.ndarray,
                         by_id: dict[int, PoolObject]) -> list[PoolObject]:

@@ -181,3 +181,59 @@ def test_without_a_push_length_perception_runs_until_t_conf():
     assert mi.update(TARGET, PATH, [moved], now_s=2.0).mode == PERCEPTION
     moved.trace = 0.4
     assert mi.update(TARGET, PATH, [moved], now_s=3.0).mode == MOTION
+
+
+def stalled_mi(stall_s=4.0):
+    return MotionIntention(t_conf=0.5, perception_timeout_s=15.0, perception_stall_s=stall_s,
+                           perception_stall_gain=0.2, perception_reach_m=0.07)
+
+
+def test_perception_ends_when_tr_p_stalls_with_the_wrist_at_the_object():
+    """Force without motion found in 4 s, not 15: Tr(P) hardly falls with the wrist there."""
+    mi = stalled_mi()
+    cx, cy = on_path_point(0.5)
+    jammed = obj(7, ESTIMATING, cx, cy, trace=600.0)
+    at_it = np.array([cx, cy - 0.075])        # the control point, 5.5 cm from the face
+    assert mi.update(TARGET, PATH, [jammed], ee_xy=at_it, now_s=10.0).mode == PERCEPTION
+    for t in np.arange(10.02, 14.0, 0.02):
+        jammed.trace = 600.0 - 10.0 * (t - 10.0)   # falls, but by far less than 20 % in 4 s
+        assert mi.update(TARGET, PATH, [jammed], ee_xy=at_it, now_s=t).mode == PERCEPTION
+    intent = mi.update(TARGET, PATH, [jammed], ee_xy=at_it, now_s=14.05)
+    assert intent.mode == MOTION
+    assert 'object 7 ended, stalled' in mi.perception_note
+    assert mi.update(TARGET, PATH, [jammed], ee_xy=at_it, now_s=15.0).mode == MOTION
+
+
+def test_a_falling_tr_p_or_the_way_to_the_object_does_not_stall_perception():
+    mi = stalled_mi()
+    cx, cy = on_path_point(0.5)
+    learning = obj(7, ESTIMATING, cx, cy, trace=600.0)
+    far = np.array([cx, cy - 0.20])
+    for t in np.arange(0.0, 8.0, 0.05):          # 8 s on the way there, Tr(P) unchanged
+        assert mi.update(TARGET, PATH, [learning], ee_xy=far, now_s=t).mode == PERCEPTION
+    at_it = np.array([cx, cy - 0.07])
+    for t in np.arange(8.0, 14.0, 0.05):         # at it, Tr(P) halves every 2 s
+        learning.trace = 600.0 * 0.5 ** ((t - 8.0) / 2.0)
+        assert mi.update(TARGET, PATH, [learning], ee_xy=at_it, now_s=t).mode == PERCEPTION
+    assert mi.perception_note == ''
+
+
+def test_an_object_the_wrist_stands_in_untouched_ends_its_perception():
+    """A proximity-only object at the control point itself: no sample comes, Tr(P) stays."""
+    mi = stalled_mi(stall_s=2.0)
+    cx, cy = on_path_point(0.5)
+    phantom = obj(7, ESTIMATING, cx, cy, trace=3.2e5)
+    inside = np.array([cx + 0.003, cy])
+    for t in (0.0, 0.02, 1.0, 2.0):   # chosen at 0 s, the stall clock from the next cycle
+        assert mi.update(TARGET, PATH, [phantom], ee_xy=inside, now_s=t).mode == PERCEPTION
+    assert mi.update(TARGET, PATH, [phantom], ee_xy=inside, now_s=2.05).mode == MOTION
+
+
+def test_without_a_stall_time_only_the_time_out_ends_a_stalled_perception():
+    mi = stalled_mi(stall_s=0.0)
+    cx, cy = on_path_point(0.5)
+    jammed = obj(7, ESTIMATING, cx, cy, trace=600.0)
+    at_it = np.array([cx, cy - 0.07])
+    for t in np.arange(0.0, 14.9, 0.1):
+        assert mi.update(TARGET, PATH, [jammed], ee_xy=at_it, now_s=t).mode == PERCEPTION
+    assert mi.update(TARGET, PATH, [jammed], ee_xy=at_it, now_s=15.1).mode == MOTION

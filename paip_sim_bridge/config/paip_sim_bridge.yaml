@@ -74,6 +74,9 @@
     tactile_rate_hz: 120.0
     # Standard deviation of the contact-force noise, N.
     tactile_noise_n: 0.0
+    # Rate of the bridge's /diagnostics (status 'sim_bridge': steps, lockstep time-outs and
+    # expired waits), Hz of sim time; also published at once when a count changes.
+    diagnostics_rate_hz: 1.0
     # Ground-truth and episode publication rate.
     ground_truth_rate_hz: 10.0
     # Contact force on the arm counted as damage, N.

@@ -22,6 +22,9 @@ answers still to come stepped the bridge again: two states in flight (CI, 2026-1
 test controller answering 0.1 to 0.3 s after a late answer). And the node waits its own
 time-out for the resync, not less: one that fires while the newest answer is still on its way
 puts two states in flight as well.
+
+Both events are counted (``timeouts``, ``resyncs``) for the bridge's /diagnostics, so an
+episode's summary says whether it ran in step (before, only the bridge's log did).
 """
 from __future__ import annotations
 
@@ -33,10 +36,13 @@ class LockstepAnswers:
         self.resync_s = resync_s
         self.owed = 0                          # late answers still to come
         self._resync_at: float | None = None   # wall time to step with a command taken as late
+        self.timeouts = 0                      # steps with the hold for a controller that is up
+        self.resyncs = 0                       # waits after a late answer that expired
 
     def timed_out(self) -> None:
         """The bridge stepped without an answer: the state before the newest is owed one."""
         self.owed += 1
+        self.timeouts += 1
 
     def command(self, now_s: float) -> bool:
         """A command arrived: True when it answers the newest state (step now)."""
@@ -55,10 +61,14 @@ class LockstepAnswers:
         """True once: no answer followed the last late one within resync_s (step with it)."""
         if self._resync_at is None or now_s < self._resync_at:
             return False
-        self.reset()
+        self.owed = 0
+        self._resync_at = None
+        self.resyncs += 1
         return True
 
     def reset(self) -> None:
-        """Nothing owed (a new episode, or the answers have been caught up)."""
+        """A new episode: nothing owed, nothing counted."""
         self.owed = 0
         self._resync_at = None
+        self.timeouts = 0
+        self.resyncs = 0

@@ -9,6 +9,7 @@ import array
 
 import numpy as np
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Point32, Polygon, Pose, Quaternion, Vector3
 from nav_msgs.msg import Odometry
 from paip_msgs.msg import (
@@ -166,3 +167,23 @@ def episode(t: Time, snap: EpisodeSnapshot) -> EpisodeStatus:
     msg.max_contact_force_n = float(snap.max_contact_force_n)
     msg.sim_time_s = float(snap.sim_time_s)
     return msg
+
+
+def bridge_status(mode: str, episode_index: int, steps: int, sim_time_s: float,
+                  lockstep_timeouts: int, lockstep_resyncs: int) -> DiagnosticStatus:
+    """The `sim_bridge` /diagnostics status (paip_bringup.episode reads it by this name).
+
+    The counts run from the episode's start: a time-out is a step with the hold while a
+    controller was up (its answer came late or never); a resync, a wait after a late answer
+    that expired (the controller missed a state). Either means some commands were applied a
+    step after the state they answer, so an episode with none ran in step.
+    """
+    status = DiagnosticStatus(name='sim_bridge', hardware_id='paip_sim')
+    out_of_step = lockstep_timeouts > 0 or lockstep_resyncs > 0
+    status.level = DiagnosticStatus.WARN if out_of_step else DiagnosticStatus.OK
+    status.message = 'lockstep time-outs this episode' if out_of_step else 'ok'
+    values = {'mode': mode, 'episode': str(episode_index), 'steps': str(steps),
+              'sim_time_s': f'{sim_time_s:.4f}', 'lockstep_timeouts': str(lockstep_timeouts),
+              'lockstep_resyncs': str(lockstep_resyncs)}
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    return status

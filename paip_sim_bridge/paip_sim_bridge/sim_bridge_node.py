@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
@@ -123,6 +124,10 @@ PARAMS = [
               read_only=True),
     ParamSpec('tactile_noise_n', 0.0, 'Standard deviation of the contact-force noise, N.',
               min=0.0, max=10.0, read_only=True),
+    ParamSpec('diagnostics_rate_hz', 1.0, 'Rate of the bridge\'s /diagnostics (status '
+              "'sim_bridge': steps, lockstep time-outs and expired waits), Hz of sim time; "
+              'also published at once when a count changes.', min=0.01, max=240.0,
+              read_only=True),
     ParamSpec('ground_truth_rate_hz', 10.0, 'Ground-truth and episode publication rate.',
               min=0.1, max=240.0,
               read_only=True),
@@ -162,6 +167,7 @@ class SimBridgeNode(PaipNode):
         self._prox_every = _every(self.p.proximity_rate_hz, hz)
         self._tact_every = _every(self.p.tactile_rate_hz, hz)
         self._gt_every = _every(self.p.ground_truth_rate_hz, hz)
+        self._diagnostics_every = _every(self.p.diagnostics_rate_hz, hz)
         self._was_holding = True
         self._answered = False
         self._commanded = False   # any effort command accepted yet (a controller is up)
@@ -246,6 +252,7 @@ class SimBridgeNode(PaipNode):
         self.pub_prox = self.create_publisher(ProximityArray, '/paip/proximity', 10)
         self.pub_truth = self.create_publisher(ObjectArray, '/paip/sim/ground_truth', latched)
         self.pub_episode = self.create_publisher(EpisodeStatus, '/paip/sim/episode', latched)
+        self.pub_diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
 
     # ------------------------------------------------------------------ stepping
 
@@ -270,6 +277,8 @@ class SimBridgeNode(PaipNode):
             self.pub_truth.publish(messages.ground_truth(t, b.ground_truth()))
             self.pub_episode.publish(messages.episode(t, b.episode()))
         self._event_count = len(events)
+        if full or b.steps % self._diagnostics_every == 0:
+            self.publish_diagnostics()
         # Joint states last: they are what a lockstep controller answers, and the skin of the
         # same step should be on the wire before the state that triggers the answer (published
         # first, a controller answered from the skin of the step before).
@@ -329,12 +338,14 @@ class SimBridgeNode(PaipNode):
                     'lockstep: no answer followed a late one within '
                     f'{self.p.lockstep_timeout_s} s (the controller missed a state); stepping '
                     'with the late one', throttle_duration_sec=WARN_THROTTLE_S)
+                self.publish_diagnostics()
                 self._answer_received()   # the late answer was the last: step with it
             elif (not self._answered and not self._answers.resync_pending()
                   and time.monotonic() - self._published_wall > self.p.lockstep_timeout_s):
                 self._report_unanswered()
                 if self._commanded:
                     self._answers.timed_out()
+                    self.publish_diagnostics()
                 self.bridge.hold()
                 self._step_and_publish()
             return
@@ -359,6 +370,15 @@ class SimBridgeNode(PaipNode):
                                f'{self.p.lockstep_timeout_s} s, stepping with the hold (its '
                                'late answer will not step the bridge again)',
                                throttle_duration_sec=WARN_THROTTLE_S)
+
+    def publish_diagnostics(self) -> None:
+        """The `sim_bridge` status: WARN once the episode has a lockstep time-out."""
+        b = self.bridge
+        array = DiagnosticArray(status=[messages.bridge_status(
+            self.p.mode, b.episode().episode, b.steps, b.sim_time_s,
+            self._answers.timeouts, self._answers.resyncs)])
+        array.header.stamp = messages.stamp(b.sim_time_s)
+        self.pub_diagnostics.publish(array)
 
     # ------------------------------------------------------------------ callbacks
 

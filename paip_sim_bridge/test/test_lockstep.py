@@ -49,3 +49,18 @@ def test_no_time_out_while_the_wait_after_a_late_answer_runs():
     assert answers.resync_pending()         # the controller answers: the node does not time out
     assert answers.command(now_s=1.3)       # a slow answer to the newest state still steps
     assert not answers.resync_pending()
+
+
+def test_time_outs_and_expired_waits_are_counted_until_a_new_episode():
+    answers = LockstepAnswers(resync_s=0.1)
+    answers.timed_out()
+    answers.timed_out()
+    assert not answers.command(now_s=1.0)
+    assert not answers.command(now_s=1.01)
+    assert answers.command(now_s=1.02)      # caught up: owed nothing, nothing expired
+    answers.timed_out()
+    assert not answers.command(now_s=2.0)
+    assert answers.resync_due(now_s=2.2)
+    assert (answers.timeouts, answers.resyncs) == (3, 1)
+    answers.reset()
+    assert (answers.timeouts, answers.resyncs) == (0, 0)

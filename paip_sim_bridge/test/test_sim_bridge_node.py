@@ -8,6 +8,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from paip_msgs.msg import EpisodeStatus, ObjectArray, ProximityArray, TactileArray
 from paip_msgs.srv import LoadScenario
 from rclpy.node import Node
@@ -164,14 +165,31 @@ class PushController(Node):
         self.worker.join(timeout=5.0)
 
 
+def bridge_counts(diagnostics) -> list[tuple[int, int, int]]:
+    """(level, lockstep_timeouts, lockstep_resyncs) of each `sim_bridge` status received."""
+    counts = []
+    for array in diagnostics.snapshot():
+        for status in array.status:
+            if status.name == 'sim_bridge':
+                values = {kv.key: kv.value for kv in status.values}
+                counts.append((status.level, int(values['lockstep_timeouts']),
+                               int(values['lockstep_resyncs'])))
+    return counts
+
+
 def push_into_the_front_box(ros_graph, tmp_path, controller, lockstep_timeout_s):
-    """Lockstep bridge + a test controller pushing the box at FRONT along +y; checks the push."""
+    """Lockstep bridge + a test controller pushing the box at FRONT along +y; checks the push.
+
+    Returns the bridge and its /diagnostics counts over the push (bridge_counts).
+    """
     tactile = ros_graph.subscribe(TactileArray, '/paip/tactile')
+    diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
     truth = ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED)
     ros_graph.add_node(controller)
     try:
         bridge = start_bridge(ros_graph, scenario_file=scenario_file(tmp_path, FRONT),
-                              mode='lockstep', lockstep_timeout_s=lockstep_timeout_s)
+                              mode='lockstep', lockstep_timeout_s=lockstep_timeout_s,
+                              diagnostics_rate_hz=20.0)
         pressed = tactile.wait_for(5, timeout=60.0, predicate=lambda m: any(
             e.normal_force_n > 2.0 for e in m.elements))[:5]
         strongest = [max(m.elements, key=lambda e: e.normal_force_n) for m in pressed]
@@ -187,16 +205,17 @@ def push_into_the_front_box(ros_graph, tmp_path, controller, lockstep_timeout_s)
         # here, 2026-12-21)
         truth.wait_for(1, timeout=120.0, predicate=lambda m: m.objects[0].pose.position.y > 0.195)
         assert 'catastrophic' not in bridge.output()
-        return bridge
+        return bridge, bridge_counts(diagnostics)
     finally:
         controller.close()
 
 
 def test_lockstep_push_gives_contact_forces(ros_graph, tmp_path):
-    bridge = push_into_the_front_box(ros_graph, tmp_path,
-                                     PushController(ros_graph.context, goal_y=0.20),
+    bridge, counts = push_into_the_front_box(ros_graph, tmp_path,
+                                             PushController(ros_graph.context, goal_y=0.20),
                                      lockstep_timeout_s=30.0)
     assert 'no command answered' not in bridge.output()
+    assert counts and counts[-1] == (DiagnosticStatus.OK, 0, 0)   # in step, and it says so
 
 
 def test_a_controller_stalled_past_the_time_out_is_back_in_step(ros_graph, tmp_path):
@@ -209,8 +228,12 @@ def test_a_controller_stalled_past_the_time_out_is_back_in_step(ros_graph, tmp_p
     # The time-out is 2 s, not the default 0.5: after a late answer the bridge waits that long
     # for the next one, and this process, loaded in CI, once took over 0.5 s (CI of 560aeed).
     stalling = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=40, stall_s=3.0)
-    bridge = push_into_the_front_box(ros_graph, tmp_path, stalling, lockstep_timeout_s=2.0)
+    bridge, counts = push_into_the_front_box(ros_graph, tmp_path, stalling,
+                                             lockstep_timeout_s=2.0)
     assert 'no command answered' in bridge.output()   # the stalls did time out
+    timeouts = [c[1] for c in counts]
+    assert timeouts == sorted(timeouts) and timeouts[-1] >= 1, counts   # and were counted
+    assert counts[-1][0] == DiagnosticStatus.WARN
 
 
 def test_a_slow_answer_after_a_late_one_does_not_step_the_bridge_twice(ros_graph, tmp_path):
@@ -226,7 +249,7 @@ def test_a_slow_answer_after_a_late_one_does_not_step_the_bridge_twice(ros_graph
     """
     slow = PushController(ros_graph.context, goal_y=0.20, stall_every_steps=40, stall_s=3.0,
                           slow_after_stall_s=0.8)
-    bridge = push_into_the_front_box(ros_graph, tmp_path, slow, lockstep_timeout_s=2.0)
+    bridge, _ = push_into_the_front_box(ros_graph, tmp_path, slow, lockstep_timeout_s=2.0)
     assert 'missed a state' not in bridge.output()
 
 
