@@ -168,6 +168,16 @@ class ImpedanceController:
         self._tilted = False
         self._held_s = 0.0
 
+    @property
+    def tool_tilted(self) -> bool:
+        """Whether the tilt trigger now asks for tool_tilt_rad (always: from the start)."""
+        return self.config.tool_tilt_trigger == 'always' or self._tilted
+
+    @property
+    def commanded_tilt_rad(self) -> float:
+        """The tilt commanded in the last cycle, slewed towards the trigger's goal, rad."""
+        return 0.0 if self._tilt_rad is None else self._tilt_rad
+
     def _tilt_goal(self, contact: Contact, arm, dt_s: float) -> float:
         """The tilt to move to: tool_tilt_rad, or with contact_ahead only once it is needed.
 

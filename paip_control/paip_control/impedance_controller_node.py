@@ -184,6 +184,7 @@ class ImpedanceControllerNode(PaipNode):
         self._order: list[int] | None = None
         self._last_result: CycleResult | None = None
         self._last_diag_s: float | None = None
+        self._tool_tilted = self.controller.tool_tilted
         self._latency_s: deque[float] = deque(maxlen=p.latency_window_cycles)
         self._stamp_gaps = 0
         self._cycles = 0
@@ -254,6 +255,7 @@ class ImpedanceControllerNode(PaipNode):
     def _cycle(self, q: np.ndarray, qd: np.ndarray, index: list[int], stamp: float,
                t_in: float) -> None:
         result = self.controller.update(q, qd, stamp)
+        self._log_tilt_change()
         if result.command is None:
             self._warn('runaway', f'{result.reason}')
             self._last_result = result
@@ -283,6 +285,24 @@ class ImpedanceControllerNode(PaipNode):
                 or stamp - self._last_diag_s >= 1.0 / self.p.diagnostics_rate_hz):
             self._last_diag_s = stamp
             self._publish_diagnostics(result, stamp)
+
+    def _log_tilt_change(self) -> None:
+        """One INFO each time the tilt trigger tilts the tool or sets it down again.
+
+        Why: the tilt changes what the wrist's front clears (tool_tilt_trigger), and an
+        episode's log should say when it acted; only triggers that change it are logged.
+        """
+        tilted = self.controller.tool_tilted
+        if tilted == self._tool_tilted:
+            return
+        self._tool_tilted = tilted
+        if self.p.tool_tilt_rad == 0.0 or self.p.tool_tilt_trigger == 'always':
+            return
+        if tilted:
+            self.get_logger().info(
+                f'tool tilting to {self.p.tool_tilt_rad:.4f} rad ({self.p.tool_tilt_trigger})')
+        else:
+            self.get_logger().info('tool down again (a contact behind the wrist, or a reset)')
 
     def _on_plan(self, msg: Path) -> None:
         points = [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]
@@ -342,7 +362,8 @@ class ImpedanceControllerNode(PaipNode):
         values = {'cycles': str(self._cycles), 'rejected_inputs': str(self._rejected),
                   'stamp_gaps': str(self._stamp_gaps), 'stamp_s': f'{stamp:.6f}',
                   'latency_ms_p50': f'{np.median(lat):.4f}',
-                  'latency_ms_p99': f'{np.percentile(lat, 99):.4f}'}
+                  'latency_ms_p99': f'{np.percentile(lat, 99):.4f}',
+                  'tool_tilt_rad': f'{self.controller.commanded_tilt_rad:.4f}'}
         if result is None or result.command is None:
             status.level = DiagnosticStatus.ERROR
             status.message = ControlState.STOPPED.value

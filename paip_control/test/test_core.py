@@ -405,8 +405,10 @@ def test_with_contact_ahead_the_tool_tilts_after_a_touch_ahead_and_is_down_after
     assert peak < 1.0 and 'STOPPED' not in states
 
 
-def tilt_after_pressing(contact: Contact | None, held: bool, seconds: float = 1.5) -> float:
-    """held_ahead: the arm's tilt once it has pressed towards a plan end 1 cm ahead for
+def tilt_after_pressing(contact: Contact | None, held: bool,
+                        seconds: float = 1.5) -> tuple[float, bool]:
+    """held_ahead: the arm's tilt, and whether the trigger holds it tilted (tool_tilted),
+    once it has pressed towards a plan end 1 cm ahead for
     ``seconds`` (held: the joints read still, as against a jammed object; else the simulated
     arm moves freely) with ``contact`` felt, and then moved freely for 2 s without contact.
     The reference reaches the plan's end after about 0.3 s, and the press begins there."""
@@ -427,7 +429,9 @@ def tilt_after_pressing(contact: Contact | None, held: bool, seconds: float = 1.
                 if not still:
                     sim.step(np.zeros(7) if result.command is None else result.command.tau)
                 t_s += DT
-        return tool_tilt_of(arm.pose(sim.joints()[0])[1])
+        tilt_rad = tool_tilt_of(arm.pose(sim.joints()[0])[1])
+        assert abs(ctl.commanded_tilt_rad - tilt_rad) < 0.01   # the arm follows the command
+        return tilt_rad, ctl.tool_tilted
     finally:
         arm.close()
         sim.close()
@@ -438,7 +442,9 @@ def test_with_held_ahead_the_tool_tilts_only_once_held_pressing_on_an_object_ahe
     touch ahead while the arm moves, or a hold without contact, leaves the tool down; held
     1 s pressing on past the plan's end with an object ahead tilts it, and it stays tilted."""
     ahead = Contact(5.0, np.array([0.0, -1.0, 0.0]))
-    assert abs(tilt_after_pressing(ahead, held=True) - np.radians(10.0)) < 0.01
-    assert abs(tilt_after_pressing(ahead, held=True, seconds=1.0)) < 0.01   # not yet 1 s
-    assert abs(tilt_after_pressing(None, held=True)) < 0.01
-    assert abs(tilt_after_pressing(ahead, held=False)) < 0.01
+    tilt_rad, tilted = tilt_after_pressing(ahead, held=True)
+    assert tilted and abs(tilt_rad - np.radians(10.0)) < 0.01
+    for tilt_rad, tilted in (tilt_after_pressing(ahead, held=True, seconds=1.0),  # not yet 1 s
+                             tilt_after_pressing(None, held=True),
+                             tilt_after_pressing(ahead, held=False)):
+        assert not tilted and abs(tilt_rad) < 0.01

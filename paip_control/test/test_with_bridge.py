@@ -129,6 +129,7 @@ def test_empty_cabinet_l_path_tracked_under_5_mm_rms_and_stops_at_the_end(ros_gr
     assert speed < 0.005
     status = last_controller_status(topics['diag'])
     assert status['state'] == 'HOLD' and status['reason'] == 'at end of plan'
+    assert abs(float(status['tool_tilt_rad'])) < 1e-3   # the package default: tool down
 
 
 def test_light_box_is_pushed_under_the_force_limit(ros_graph):
