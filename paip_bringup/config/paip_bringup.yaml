@@ -43,6 +43,7 @@ episode_supervisor:
     episode_budget_s: 120.0
     ready_timeout_s: 120.0
     bag_storage: mcap
+    record_proximity: false
     shutdown_when_done: true
     tick_rate_hz: 10.0
 

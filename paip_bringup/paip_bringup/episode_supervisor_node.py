@@ -37,6 +37,10 @@ PARAMETERS = (
               min=1.0, max=3600.0),
     ParamSpec('result_file', '', 'Where to write the JSON summary; empty: nowhere.'),
     ParamSpec('bag_path', '', 'Record the episode into this new rosbag2 folder; empty: no.'),
+    ParamSpec('record_proximity', False,
+              'With bag_path: record /paip/proximity too (the e-skin rays, 60 Hz, about 4 kB '
+              'each at 128 rays), so that the memory pool can be rebuilt from the bag '
+              '(scripts/perception_of_bag.py). Off by default: the bag grows about 5 times.'),
     ParamSpec('bag_storage', 'mcap', 'Bag storage plugin.', choices=('mcap', 'sqlite3')),
     ParamSpec('shutdown_when_done', True, 'Shut this process down when the episode ends.'),
     ParamSpec('tick_rate_hz', 10.0, 'Rate of the supervision loop, Hz (sim time).', min=1.0,
@@ -59,6 +63,8 @@ RECORDED_TOPICS = (
     ('/joint_states', 'sensor_msgs/msg/JointState', False),
     ('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', False),
 )
+# The e-skin's rays: only with record_proximity (what the memory pool is built from).
+PROXIMITY_TOPIC = ('/paip/proximity', 'paip_msgs/msg/ProximityArray', False)
 # What the summary itself reads. Without a bag the supervisor subscribes to these alone: the
 # 240 Hz arm state and the 120 Hz skin cost it 40 % of a core in rclpy's executor (py-spy, two
 # E3 episodes side by side), CPU the rest of the loop lacked on this 2-core machine.
@@ -94,9 +100,11 @@ class EpisodeSupervisor(PaipNode):
         self.goal_handle = None
         self.active_index: int | None = None
         self.done = False
+        self.recorded_topics = RECORDED_TOPICS + (
+            (PROXIMITY_TOPIC,) if self.params.record_proximity else ())
         self.recorder = self._open_recorder()
         self.reach = ActionClient(self, Reach, '/paip/reach')
-        for topic, type_name, latched in RECORDED_TOPICS:
+        for topic, type_name, latched in self.recorded_topics:
             if self.recorder is None and topic not in SUMMARY_TOPICS:
                 continue
             self.create_subscription(
@@ -108,7 +116,7 @@ class EpisodeSupervisor(PaipNode):
     def _open_recorder(self) -> BagRecorder | None:
         if not self.params.bag_path:
             return None
-        topics = {topic: type_name for topic, type_name, _ in RECORDED_TOPICS}
+        topics = {topic: type_name for topic, type_name, _ in self.recorded_topics}
         return BagRecorder(self.params.bag_path, topics, self.params.bag_storage)
 
     def _on_raw(self, topic: str, cdr: bytes) -> None:

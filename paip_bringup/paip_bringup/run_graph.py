@@ -66,6 +66,8 @@ def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,
     supervisor = {'result_file': str(out / 'episode.json')}
     if record:
         supervisor['bag_path'] = str(out / 'bag')
+        # only `paip graph` has the flag; the demo records without the rays
+        supervisor['record_proximity'] = bool(getattr(args, 'record_proximity', False))
     if args.budget is not None:
         supervisor['episode_budget_s'] = float(args.budget)
     bridge = dict(scenario or {})
@@ -125,12 +127,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--composed', action='store_true',
                         help='all nodes in this process on one executor')
     parser.add_argument('--record', action='store_true', help='record a rosbag2 bag (mcap)')
+    parser.add_argument('--record-proximity', action='store_true',
+                        help='record, with the e-skin rays too, to rebuild the memory pool '
+                        'from the bag (scripts/perception_of_bag.py)')
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/graph'))
     parser.add_argument('--scenario-file', help='a scenario YAML/JSON for the bridge')
     for name, kind in SCENARIO_FLAGS:
         parser.add_argument('--' + name.replace('_', '-'), dest=name, type=kind)
     args = parser.parse_args(argv)
-    summary = run_episode(args, args.out, args.record, scenario_from_args(args),
+    summary = run_episode(args, args.out, args.record or args.record_proximity,
+                          scenario_from_args(args),
                           composed=args.composed, env=dict(os.environ))
     print(json.dumps({k: summary[k] for k in ('outcome', 'success', 'catastrophic',
                                                'sim_time_s', 'replan_hz', 'max_contact_force_n',

@@ -136,34 +136,7 @@ class TactileEstimatorNode(PaipNode):
         super().__init__('tactile_estimator')
         p = declare_parameters(self, PARAMS)
         self.p = p
-        try:
-            self.workspace = Workspace.from_lists(p.workspace_min_xy, p.workspace_max_xy,
-                                                  p.grid_size)
-        except ValueError as error:
-            raise ParameterError(f'workspace refused: {error}') from None
-        if len(p.theta_max) != 3 or min(p.theta_max) <= 0:
-            raise ParameterError('parameter theta_max refused: needs 3 positive values')
-        kinematics = None
-        if p.velocity_source == 'kinematics':
-            if len(p.robot_base_xyz) != 3:
-                raise ParameterError('parameter robot_base_xyz refused: needs 3 values')
-            kinematics = ArmKinematics(base_xyz=p.robot_base_xyz)
-        self.core = PerceptionCore(
-            self.workspace,
-            PoolConfig(p.cluster_radius_m, p.contact_association_m, p.point_resolution_m,
-                       p.max_points_per_object, p.wall_margin_m, p.shelf_hit_max_z_m,
-                       p.carve_radius_m, p.carve_margin_m, p.sweep_max_z_m),
-            EstimatorConfig(tuple(p.theta_max), p.force_noise_std_n, p.prior_std_scale,
-                            p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
-                            p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
-                            p.min_samples, p.stall_force_n, p.stall_samples,
-                            p.stall_max_displacement_m, p.confidence_z, p.blocked_force_n,
-                            p.blocked_samples),
-            InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples,
-                              velocity_source=p.velocity_source,
-                              direction_mode=p.direction_mode, block_samples=p.block_samples,
-                              velocity_window_samples=p.velocity_window_samples),
-            unmodelled_prior_cost=p.unmodelled_prior_cost, kinematics=kinematics)
+        self.workspace, self.core = perception_core(p)
         self.stamp_guards = {name: StampGuard(p.restart_jump_s) for name in STREAMS}
         self.dropped: Counter = Counter()
         self.objects_pub = self.create_publisher(ObjectArray, '/paip/objects', LATCHED)
@@ -173,7 +146,7 @@ class TactileEstimatorNode(PaipNode):
         self.create_subscription(TactileArray, '/paip/tactile', self.on_tactile, depth)
         self.create_subscription(ProximityArray, '/paip/proximity', self.on_proximity, depth)
         self.create_subscription(Odometry, '/paip/ee_odom', self.on_odom, depth)
-        if kinematics is not None:
+        if self.core.kinematics is not None:
             self.create_subscription(JointState, '/joint_states', self.on_joint_state, depth)
         self.create_service(Trigger, '/paip/memory_pool/reset', self.on_reset)
         self.create_timer(1.0 / p.publish_rate_hz, self.publish)
@@ -228,9 +201,7 @@ class TactileEstimatorNode(PaipNode):
         stamp = self._accept('ee', msg.header)
         if stamp is None:
             return
-        pos, lin, ang = msg.pose.pose.position, msg.twist.twist.linear, msg.twist.twist.angular
-        ee, reasons = check_ee(stamp, (pos.x, pos.y, pos.z), (lin.x, lin.y, lin.z),
-                               (ang.x, ang.y, ang.z))
+        ee, reasons = ee_state_of(msg)
         self._warn('ee', reasons)
         if ee is not None:
             self.core.on_ee(ee)
@@ -249,11 +220,7 @@ class TactileEstimatorNode(PaipNode):
         stamp = self._accept('tactile', msg.header)
         if stamp is None:
             return
-        elements = [(e.unit_id, e.in_contact,
-                     (e.contact_point.x, e.contact_point.y, e.contact_point.z),
-                     (e.normal.x, e.normal.y, e.normal.z), e.normal_force_n, e.link_name)
-                    for e in msg.elements]
-        frame, reasons = check_tactile(stamp, elements, self.workspace)
+        frame, reasons = tactile_frame_of(msg, self.workspace)
         self._warn('tactile', reasons)
         results = self.core.on_tactile(frame)
         if any(outcome == 'stall' for _, _, outcome in results):
@@ -265,9 +232,7 @@ class TactileEstimatorNode(PaipNode):
         stamp = self._accept('proximity', msg.header)
         if stamp is None:
             return
-        scan, reasons = check_proximity(
-            stamp, msg.unit_ids, np.asarray(msg.origins), np.asarray(msg.directions),
-            np.asarray(msg.ranges), msg.min_range_m, msg.max_range_m, self.workspace)
+        scan, reasons = proximity_scan_of(msg, self.workspace)
         self._warn('proximity', reasons)
         if scan is not None:
             self.core.on_proximity(scan)
@@ -304,6 +269,68 @@ class TactileEstimatorNode(PaipNode):
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
         self.diagnostics_pub.publish(array)
+
+
+def perception_core(p) -> tuple[Workspace, PerceptionCore]:
+    """The workspace and the core that parameters ``p`` (PARAMS' names) describe.
+
+    A function of its own so that a recorded episode's pool can be rebuilt offline with the
+    node's exact configuration (scripts/perception_of_bag.py). Raises ParameterError.
+    """
+    try:
+        workspace = Workspace.from_lists(p.workspace_min_xy, p.workspace_max_xy, p.grid_size)
+    except ValueError as error:
+        raise ParameterError(f'workspace refused: {error}') from None
+    if len(p.theta_max) != 3 or min(p.theta_max) <= 0:
+        raise ParameterError('parameter theta_max refused: needs 3 positive values')
+    kinematics = None
+    if p.velocity_source == 'kinematics':
+        if len(p.robot_base_xyz) != 3:
+            raise ParameterError('parameter robot_base_xyz refused: needs 3 values')
+        kinematics = ArmKinematics(base_xyz=p.robot_base_xyz)
+    core = PerceptionCore(
+        workspace,
+        PoolConfig(p.cluster_radius_m, p.contact_association_m, p.point_resolution_m,
+                   p.max_points_per_object, p.wall_margin_m, p.shelf_hit_max_z_m,
+                   p.carve_radius_m, p.carve_margin_m, p.sweep_max_z_m),
+        EstimatorConfig(tuple(p.theta_max), p.force_noise_std_n, p.prior_std_scale,
+                        p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
+                        p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
+                        p.min_samples, p.stall_force_n, p.stall_samples,
+                        p.stall_max_displacement_m, p.confidence_z, p.blocked_force_n,
+                        p.blocked_samples),
+        InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples,
+                          velocity_source=p.velocity_source,
+                          direction_mode=p.direction_mode, block_samples=p.block_samples,
+                          velocity_window_samples=p.velocity_window_samples),
+        unmodelled_prior_cost=p.unmodelled_prior_cost, kinematics=kinematics)
+    return workspace, core
+
+
+def ee_state_of(msg: Odometry) -> tuple:
+    """(EeState or None, drop reasons) of one /paip/ee_odom message."""
+    stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    pos, lin, ang = msg.pose.pose.position, msg.twist.twist.linear, msg.twist.twist.angular
+    return check_ee(stamp, (pos.x, pos.y, pos.z), (lin.x, lin.y, lin.z),
+                    (ang.x, ang.y, ang.z))
+
+
+def tactile_frame_of(msg: TactileArray, workspace: Workspace) -> tuple:
+    """(TactileFrame, drop reasons) of one /paip/tactile message."""
+    stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    elements = [(e.unit_id, e.in_contact,
+                 (e.contact_point.x, e.contact_point.y, e.contact_point.z),
+                 (e.normal.x, e.normal.y, e.normal.z), e.normal_force_n, e.link_name)
+                for e in msg.elements]
+    return check_tactile(stamp, elements, workspace)
+
+
+def proximity_scan_of(msg: ProximityArray, workspace: Workspace) -> tuple:
+    """(ProximityScan or None, drop reasons) of one /paip/proximity message."""
+    stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    return check_proximity(
+        stamp, msg.unit_ids, np.asarray(msg.origins), np.asarray(msg.directions),
+        np.asarray(msg.ranges), msg.min_range_m, msg.max_range_m, workspace)
 
 
 def to_msg(view: ObjectView) -> InteractionObject:
