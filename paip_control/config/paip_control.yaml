@@ -58,6 +58,9 @@
     body_guard_stiffness_n_m: 1000.0
     body_guard_damping_ns_m: 30.0
     body_guard_max_force_n: 15.0
+    # Closer than this the task yields: the reference stops at the arm until the clearance is
+    # 1.5 times this (the guard's 15 N alone lost to a 26 N push, E3 9 s5 bag, 2026-12-22).
+    body_yield_distance_m: 0.01   # m; 0: never
     # Loop.
     trigger: joint_state
     control_rate_hz: 240.0

@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from paip_control.body_guard import BodyGuard
+from paip_control.body_guard import BodyGuard, BodyRepulsion
 from paip_control.impedance import (
     Command, ImpedanceGains, Target, compute_torque, tool_tilt_of, yaw_of_down_rotation,
 )
@@ -53,6 +53,7 @@ class ControllerConfig:
     end_tolerance_m: float = 0.002
     end_press_rate_m_s: float = 0.01
     end_press_limit_m: float = 0.05
+    body_yield_distance_m: float = 0.01   # ImpedanceController._body_yields (0: never)
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -135,6 +136,7 @@ class ImpedanceController:
         self._tilt_rad: float | None = None   # commanded tilt (None: take the arm's own)
         self._tilted = False   # contact_ahead: an object met ahead of the wrist, none since behind
         self._held_s = 0.0     # held_ahead: sim time held pressing on past the plan's end
+        self._yielding = False   # the arm's body too near the cabinet: the task waits
         if config.tool_tilt_trigger not in TILT_TRIGGERS:
             raise ValueError(f'tool_tilt_trigger must be one of {TILT_TRIGGERS}')
 
@@ -167,6 +169,7 @@ class ImpedanceController:
         self._tilt_rad = None
         self._tilted = False
         self._held_s = 0.0
+        self._yielding = False
 
     @property
     def tool_tilted(self) -> bool:
@@ -259,6 +262,26 @@ class ImpedanceController:
                             max(0.0, self.lead_limit_m - distance))
         return goal + error / distance * self._press_m
 
+    def _body_yields(self, repulsion: BodyRepulsion | None) -> float | None:
+        """The body's clearance when the task must yield to the body guard, else None.
+
+        The guard's spring is clamped (15 N) so that it cannot fight the end effector's
+        impedance harder than a push would; but a push held against objects can swing the
+        elbow harder than that: a bag of E3 9 s5 (2026-12-22) pressed 26 N through the wrist
+        and forearm while the elbow's clearance to the left wall shrank from 2 cm to 4 mm over
+        7 s, the guard at its clamp, and then met the wall at 116.5 N (damage limit 80 N).
+        So once the clearance is below body_yield_distance_m the reference stops where the
+        arm is (no lead, no pressing on), which leaves the guard the only force on the arm
+        until the clearance is back above 1.5 times the distance. In the 186 episodes of
+        E3 runs 10 and 11 and E4 on 1f62605 the guard's force never reached 8 N (a clearance
+        of about 1.2 cm), so the rule acts only where a catastrophe is near.
+        """
+        nearest = None if repulsion is None else repulsion.nearest
+        limit_m = self.config.body_yield_distance_m * (1.5 if self._yielding else 1.0)
+        self._yielding = (nearest is not None and nearest.link >= 0
+                          and nearest.distance_m < limit_m)
+        return nearest.distance_m if self._yielding else None
+
     def _runaway_check(self, qd: np.ndarray) -> str | None:
         """Why not to command (a joint far faster than any tracking needs), or None.
 
@@ -324,6 +347,8 @@ class ImpedanceController:
                 and now_s - self._contact_time_s > self.config.tactile_timeout_s):
             contact = NO_CONTACT
         action = self.supervisor.step(contact, dt)
+        repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
+        yield_clearance_m = self._body_yields(repulsion)
         reason = self._hold_reason(now_s, at_end=False)
         lead_m = float(np.linalg.norm(self.follower.position - arm.x[:2]))
         if reason == '' and lead_m > self.lead_limit_m:
@@ -335,13 +360,20 @@ class ImpedanceController:
                 self.follower.displace(action.displacement)
             ref = self.follower.step(dt, advance=False, speed_scale=0.0)
             state, reason = ControlState.BACKOFF, 'contact force over the limit'
+        elif yield_clearance_m is not None:
+            self.follower.displace(arm.x[:2] - self.follower.position)
+            ref = self.follower.step(dt, advance=False, speed_scale=0.0)
+            self._press_m = 0.0
+            state = ControlState.HOLD
+            reason = (f'arm body {1e3 * yield_clearance_m:.0f} mm from the cabinet: the task '
+                      'yields to the body guard')
         else:
             ref = self.follower.step(dt, advance=reason == '', speed_scale=action.speed_scale)
             if reason == '' and ref.at_end:
                 reason = 'at end of plan'
             state = ControlState.TRACK if reason == '' else ControlState.HOLD
         position = ref.position
-        if ref.at_end and not action.backing_off:
+        if ref.at_end and not action.backing_off and yield_clearance_m is None:
             position = self._press_at_end(ref.position, arm.x[:2], dt, action.speed_scale)
             if self._press_m > 0.0:
                 reason = f'at end of plan, pressing on ({1e3 * self._press_m:.0f} mm past it)'
@@ -350,7 +382,6 @@ class ImpedanceController:
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home,
                         tilt_rad=self._slew_tilt(arm.rot, self._tilt_goal(contact, arm, dt),
                                                  dt))
-        repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
         command = compute_torque(arm, target, self.config.gains,
                                  None if repulsion is None else repulsion.tau)
         nearest = None if repulsion is None else repulsion.nearest

@@ -123,6 +123,10 @@ PARAMS = [
               'Repulsion per m/s of the point closing on the cabinet, N s/m.', 0.0, 1e4),
     ParamSpec('body_guard_max_force_n', 15.0, 'Clamp of the body guard\'s repulsion, N.',
               0.0, 200.0),
+    ParamSpec('body_yield_distance_m', 0.01,
+              'The arm\'s body closer than this to the cabinet: the reference stops where the '
+              'arm is (no lead, no pressing on) until the clearance is 1.5 times this, so the '
+              'task cannot push the body through the guard (0: never), m.', 0.0, 0.2),
     ParamSpec('tactile_timeout_s', 0.5,
               'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
               0.0, 3600.0),
@@ -177,7 +181,7 @@ class ImpedanceControllerNode(PaipNode):
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
             resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
             end_press_rate_m_s=p.end_press_rate_m_s, end_press_limit_m=p.end_press_limit_m,
-            gains=gains, safety=safety)
+            body_yield_distance_m=p.body_yield_distance_m, gains=gains, safety=safety)
         self.controller = ImpedanceController(self.model, config, self._body_guard(q_home))
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None

@@ -17,6 +17,9 @@ ELBOW_LINK = 2          # lbr_iiwa_link_3
 TOWARDS_LEFT_WALL = np.array([[0.575, 0.08], [0.575, 0.33], [0.36, 0.33]])
 MID_CABINET = np.array([[0.575, 0.08], [0.575, 0.30], [0.50, 0.30]])
 NEAR_RIGHT_WALL = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
+# Past the reach layer's border (x 0.43 at this depth): the reference leads the arm by up to
+# the force clamp, and 20 N of task force overpowers the guard's 15 N at the elbow.
+PAST_THE_LEFT_BORDER = np.array([[0.575, 0.08], [0.575, 0.33], [0.31, 0.33]])
 
 
 def test_point_jacobian_matches_finite_differences(model):
@@ -47,8 +50,12 @@ def test_point_jacobian_matches_finite_differences(model):
     assert np.all(jac[:, link + 1:] == 0.0)   # joints beyond the link do not move it
 
 
-def follow(path: np.ndarray, guarded: bool, seconds: float) -> dict:
-    """The loop's controller (20 N planar clamp) along path in the cabinet, guard on or off."""
+def follow(path: np.ndarray, guarded: bool, seconds: float,
+           yield_m: float = ControllerConfig.body_yield_distance_m) -> dict:
+    """The loop's controller (20 N planar clamp) along path in the cabinet, guard on or off.
+
+    ``yield_m``: the controller's body_yield_distance_m (0: the task never yields).
+    """
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
     walls = sim.add_cabinet(CABINET)
@@ -58,10 +65,11 @@ def follow(path: np.ndarray, guarded: bool, seconds: float) -> dict:
         guard = BodyGuard(ArmClearance(arm, HOME, yaw, CABINET), BodyGuardConfig())
     ctl = ImpedanceController(arm, ControllerConfig(
         q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
+        body_yield_distance_m=yield_m,
         gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
                              max_planar_force_n=20.0)), guard)
     ctl.set_plan(path, 0.0)
-    log = {'wall_force': {}, 'guard_force': [], 'clearance': []}
+    log = {'wall_force': {}, 'guard_force': [], 'clearance': [], 'reasons': set()}
     try:
         for _ in range(int(seconds / DT_S)):
             result = sim.sense_and_update(ctl)
@@ -70,6 +78,7 @@ def follow(path: np.ndarray, guarded: bool, seconds: float) -> dict:
                 log['wall_force'][link] = max(log['wall_force'].get(link, 0.0), force)
             log['guard_force'].append(result.body_guard_force_n)
             log['clearance'].append(result.body_clearance_m)
+            log['reasons'].add(result.reason)
         log['final'] = result.position
     finally:
         arm.close()
@@ -86,6 +95,15 @@ def test_the_guard_keeps_the_elbow_off_the_wall_where_the_point_path_would_put_i
     assert min(guarded['clearance']) > 0.0
     # compliant, not frozen: the end effector still went most of the way
     assert 0.36 < guarded['final'][0] < 0.42 and abs(guarded['final'][1] - 0.33) < 0.01
+
+
+def test_past_the_reach_layer_the_task_yields_before_it_overpowers_the_guard():
+    unyielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, yield_m=0.0)
+    assert ELBOW_LINK in unyielding['wall_force']    # the guard alone loses to the task...
+    yielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0)
+    assert yielding['wall_force'] == {}              # ...which yields 1 cm from the wall
+    assert min(yielding['clearance']) > 0.005
+    assert any('yields to the body guard' in reason for reason in yielding['reasons'])
 
 
 def test_the_guard_is_silent_in_the_middle_of_the_cabinet():
