@@ -88,3 +88,4 @@ def assert_controller_activity_matches_the_bag(summary: dict, bag) -> None:
             replayed.add(*sample)
     assert summary['backoff_s'] == pytest.approx(replayed.backoff_s, abs=0.25)
     assert summary['body_guard_s'] == pytest.approx(replayed.body_guard_s, abs=0.25)
+    assert summary['body_yield_s'] == pytest.approx(replayed.body_yield_s, abs=0.25)

@@ -45,6 +45,7 @@ class EpisodeSummary:
     max_contact_force_n: float = 0.0
     body_guard_s: float = 0.0            # sim time the body guard pushed the arm off the cabinet
     body_guard_max_force_n: float = 0.0  # its largest repulsion, N
+    body_yield_s: float = 0.0            # sim time the task yielded to the guard (held)
     backoff_s: float = 0.0               # sim time the controller backed off a contact
     tactile_frames: int = 0              # skin frames perception took in during the episode
     tactile_frames_missed: int = 0       # ... and those its stamps show it never got
@@ -71,7 +72,8 @@ class EpisodeSummary:
             f'found inoperable (avoided): {len(inoperable)}',
             f'largest contact force: {self.max_contact_force_n:.1f} N',
             f'controller: body guard active {self.body_guard_s:.1f} s (largest repulsion '
-            f'{self.body_guard_max_force_n:.1f} N), backing off a contact {self.backoff_s:.1f} s',
+            f'{self.body_guard_max_force_n:.1f} N), the task yielding to it '
+            f'{self.body_yield_s:.1f} s, backing off a contact {self.backoff_s:.1f} s',
             f'perception: {self.tactile_frames} skin frames, {self.tactile_frames_missed} '
             f'missed ({missed_pct:.1f} %)',
             f'lockstep: {self.lockstep_timeouts} time-outs, {self.lockstep_resyncs} expired '
@@ -104,10 +106,12 @@ class ControllerActivity:
 
     body_guard_s: float = 0.0
     body_guard_max_force_n: float = 0.0
+    body_yield_s: float = 0.0
     backoff_s: float = 0.0
     _last_stamp_s: float | None = None
 
-    def add(self, stamp_s: float, state: str, body_guard_force_n: float) -> None:
+    def add(self, stamp_s: float, state: str, body_guard_force_n: float,
+            body_yield: bool = False) -> None:
         """One controller diagnostics sample (state as ControlState's value)."""
         dt = 0.0 if self._last_stamp_s is None else stamp_s - self._last_stamp_s
         if self._last_stamp_s is None or dt > 0.0:
@@ -116,6 +120,8 @@ class ControllerActivity:
         if body_guard_force_n > 0.0:
             self.body_guard_s += dt
             self.body_guard_max_force_n = max(self.body_guard_max_force_n, body_guard_force_n)
+        if body_yield:
+            self.body_yield_s += dt
         if state == BACKOFF_STATE:
             self.backoff_s += dt
 
@@ -187,10 +193,10 @@ def lockstep_counts(array) -> list[tuple[int, int]]:
     return integer_counts(array, BRIDGE_DIAGNOSTICS, ('lockstep_timeouts', 'lockstep_resyncs'))
 
 
-def controller_samples(array) -> list[tuple[float, str, float]]:
-    """(stamp_s, state, body_guard_force_n) of each controller status in a DiagnosticArray.
+def controller_samples(array) -> list[tuple[float, str, float, bool]]:
+    """(stamp_s, state, body_guard_force_n, body_yield) of each controller status.
 
-    A value that does not parse counts as no repulsion: diagnostics are text.
+    A value that does not parse counts as no repulsion and no yield: diagnostics are text.
     """
     stamp_s = array.header.stamp.sec + array.header.stamp.nanosec * 1e-9
     samples = []
@@ -199,7 +205,8 @@ def controller_samples(array) -> list[tuple[float, str, float]]:
             guard_force_n = float(values.get('body_guard_force_n', 0.0))
         except ValueError:
             guard_force_n = 0.0
-        samples.append((stamp_s, status.message, guard_force_n))
+        samples.append((stamp_s, status.message, guard_force_n,
+                        values.get('body_yield') == 'True'))
     return samples
 
 

@@ -241,6 +241,7 @@ class EpisodeSupervisor(PaipNode):
             replans=self.stats_count, max_contact_force_n=status.max_contact_force_n,
             body_guard_s=self.controller_activity.body_guard_s,
             body_guard_max_force_n=self.controller_activity.body_guard_max_force_n,
+            body_yield_s=self.controller_activity.body_yield_s,
             backoff_s=self.controller_activity.backoff_s,
             tactile_frames=self.skin_frames.frames,
             tactile_frames_missed=self.skin_frames.missed,

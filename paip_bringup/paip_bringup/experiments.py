@@ -84,6 +84,7 @@ def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
             # where the controller's safety behaviours acted (absent from older summaries)
             'max_contact_force_n': summary.get('max_contact_force_n', 0.0),
             'body_guard_s': summary.get('body_guard_s', 0.0),
+            'body_yield_s': summary.get('body_yield_s', 0.0),
             'backoff_s': summary.get('backoff_s', 0.0),
             # skin frames perception never got (absent from older summaries)
             'tactile_frames_missed': summary.get('tactile_frames_missed', 0),

@@ -140,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
                           composed=args.composed, env=dict(os.environ))
     print(json.dumps({k: summary[k] for k in ('outcome', 'success', 'catastrophic',
                                                'sim_time_s', 'replan_hz', 'max_contact_force_n',
-                                               'body_guard_s', 'backoff_s', 'tactile_frames',
+                                               'body_guard_s', 'body_yield_s', 'backoff_s',
+                                               'tactile_frames',
                                                'tactile_frames_missed', 'lockstep_timeouts',
                                                'lockstep_resyncs')}))
     return 0 if summary['success'] else 1

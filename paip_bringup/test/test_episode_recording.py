@@ -54,21 +54,25 @@ def test_controller_activity_counts_sim_time_in_each_behaviour():
     activity.add(10.3, 'BACKOFF', 9.0)       # same stamp: no time, but the peak counts
     activity.add(10.2, 'BACKOFF', 0.0)       # stamp went back: nothing
     activity.add(10.4, 'HOLD', 0.0)
-    assert activity.body_guard_s == pytest.approx(0.3)
+    activity.add(10.6, 'HOLD', 8.0, True)    # the task yields to the guard: 0.2 s of each
+    assert activity.body_guard_s == pytest.approx(0.5)
+    assert activity.body_yield_s == pytest.approx(0.2)
     assert activity.body_guard_max_force_n == 9.0
     assert activity.backoff_s == pytest.approx(0.2)
 
 
 def test_controller_samples_read_only_the_controller_and_survive_bad_text():
     array = DiagnosticArray(status=[
-        DiagnosticStatus(name='impedance_controller', message='BACKOFF',
-                         values=[KeyValue(key='body_guard_force_n', value='4.5')]),
+        DiagnosticStatus(name='impedance_controller', message='HOLD',
+                         values=[KeyValue(key='body_guard_force_n', value='4.5'),
+                                 KeyValue(key='body_yield', value='True')]),
         DiagnosticStatus(name='sim_bridge', message='OK',
                          values=[KeyValue(key='body_guard_force_n', value='99')]),
         DiagnosticStatus(name='impedance_controller', message='TRACK',
                          values=[KeyValue(key='body_guard_force_n', value='n/a')])])
     array.header.stamp.sec, array.header.stamp.nanosec = 12, 500_000_000
-    assert controller_samples(array) == [(12.5, 'BACKOFF', 4.5), (12.5, 'TRACK', 0.0)]
+    assert controller_samples(array) == [(12.5, 'HOLD', 4.5, True),
+                                         (12.5, 'TRACK', 0.0, False)]
 
 
 def test_skin_frame_count_starts_at_the_first_report_of_the_episode():
@@ -99,9 +103,10 @@ def test_diagnostic_counts_read_only_their_node_and_skip_bad_text(read, name, ke
 
 
 def test_summary_says_what_the_controller_did():
-    text = EpisodeSummary(body_guard_s=1.25, body_guard_max_force_n=6.0, backoff_s=0.5,
-                          targets_reached=[False]).describe()
+    text = EpisodeSummary(body_guard_s=1.25, body_guard_max_force_n=6.0, body_yield_s=0.4,
+                          backoff_s=0.5, targets_reached=[False]).describe()
     assert 'body guard active 1.2 s (largest repulsion 6.0 N)' in text
+    assert 'the task yielding to it 0.4 s' in text
     assert 'backing off a contact 0.5 s' in text
     text = EpisodeSummary(tactile_frames=950, tactile_frames_missed=50).describe()
     assert 'perception: 950 skin frames, 50 missed (5.0 %)' in text

@@ -71,6 +71,7 @@ class CycleResult:
     force_n: float
     body_clearance_m: float = float('inf')   # arm to cabinet, within the guard's reach
     body_guard_force_n: float = 0.0          # the guard's repulsion this cycle, N
+    body_yield: bool = False                 # the task yields to the guard (_body_yields)
 
 
 def order_joint_state(names: Sequence[str], positions: Sequence[float],
@@ -278,7 +279,8 @@ class ImpedanceController:
         """
         nearest = None if repulsion is None else repulsion.nearest
         limit_m = self.config.body_yield_distance_m * (1.5 if self._yielding else 1.0)
-        self._yielding = (nearest is not None and nearest.link >= 0
+        # 0 turns the rule off: a clearance below zero (the body in a wall) must not yield
+        self._yielding = (limit_m > 0.0 and nearest is not None and nearest.link >= 0
                           and nearest.distance_m < limit_m)
         return nearest.distance_m if self._yielding else None
 
@@ -391,4 +393,5 @@ class ImpedanceController:
                            force_n=contact.force_n,
                            body_clearance_m=(float('inf') if nearest is None
                                              else nearest.distance_m),
-                           body_guard_force_n=0.0 if repulsion is None else repulsion.force_n)
+                           body_guard_force_n=0.0 if repulsion is None else repulsion.force_n,
+                           body_yield=yield_clearance_m is not None)

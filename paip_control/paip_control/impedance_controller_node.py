@@ -189,6 +189,7 @@ class ImpedanceControllerNode(PaipNode):
         self._last_result: CycleResult | None = None
         self._last_diag_s: float | None = None
         self._tool_tilted = self.controller.tool_tilted
+        self._body_yield = False
         self._latency_s: deque[float] = deque(maxlen=p.latency_window_cycles)
         self._stamp_gaps = 0
         self._cycles = 0
@@ -260,6 +261,7 @@ class ImpedanceControllerNode(PaipNode):
                t_in: float) -> None:
         result = self.controller.update(q, qd, stamp)
         self._log_tilt_change()
+        self._log_body_yield(result)
         if result.command is None:
             self._warn('runaway', f'{result.reason}')
             self._last_result = result
@@ -307,6 +309,20 @@ class ImpedanceControllerNode(PaipNode):
                 f'tool tilting to {self.p.tool_tilt_rad:.4f} rad ({self.p.tool_tilt_trigger})')
         else:
             self.get_logger().info('tool down again (a contact behind the wrist, or a reset)')
+
+    def _log_body_yield(self, result: CycleResult) -> None:
+        """A WARN when the task starts yielding to the body guard, throttled.
+
+        Why: a yield means the arm's body came within body_yield_distance_m of the cabinet,
+        one step short of a damaging contact, and the plan is held until it clears; an episode's
+        log should say so. Throttled because the clearance can cross the hysteresis band
+        several times a second while a push and the guard work against each other.
+        """
+        if result.body_yield and not self._body_yield:
+            self.get_logger().warning(f'{result.reason} (plan held until the clearance is '
+                                      f'{1.5e3 * self.p.body_yield_distance_m:.0f} mm)',
+                                      throttle_duration_sec=2.0)
+        self._body_yield = result.body_yield
 
     def _on_plan(self, msg: Path) -> None:
         points = [(ps.pose.position.x, ps.pose.position.y) for ps in msg.poses]
@@ -389,6 +405,7 @@ class ImpedanceControllerNode(PaipNode):
                 'peak_force_n': f'{self.controller.supervisor.peak_force_n:.4f}',
                 'body_clearance_m': f'{result.body_clearance_m:.4f}',
                 'body_guard_force_n': f'{result.body_guard_force_n:.4f}',
+                'body_yield': str(result.body_yield),
             })
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])

@@ -69,7 +69,8 @@ def follow(path: np.ndarray, guarded: bool, seconds: float,
         gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
                              max_planar_force_n=20.0)), guard)
     ctl.set_plan(path, 0.0)
-    log = {'wall_force': {}, 'guard_force': [], 'clearance': [], 'reasons': set()}
+    log = {'wall_force': {}, 'guard_force': [], 'clearance': [], 'reasons': set(),
+           'yield_cycles': 0}
     try:
         for _ in range(int(seconds / DT_S)):
             result = sim.sense_and_update(ctl)
@@ -79,6 +80,7 @@ def follow(path: np.ndarray, guarded: bool, seconds: float,
             log['guard_force'].append(result.body_guard_force_n)
             log['clearance'].append(result.body_clearance_m)
             log['reasons'].add(result.reason)
+            log['yield_cycles'] += result.body_yield
         log['final'] = result.position
     finally:
         arm.close()
@@ -100,10 +102,12 @@ def test_the_guard_keeps_the_elbow_off_the_wall_where_the_point_path_would_put_i
 def test_past_the_reach_layer_the_task_yields_before_it_overpowers_the_guard():
     unyielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, yield_m=0.0)
     assert ELBOW_LINK in unyielding['wall_force']    # the guard alone loses to the task...
+    assert unyielding['yield_cycles'] == 0
     yielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0)
     assert yielding['wall_force'] == {}              # ...which yields 1 cm from the wall
     assert min(yielding['clearance']) > 0.005
     assert any('yields to the body guard' in reason for reason in yielding['reasons'])
+    assert yielding['yield_cycles'] > 0              # reported, for the episode's record
 
 
 def test_the_guard_is_silent_in_the_middle_of_the_cabinet():

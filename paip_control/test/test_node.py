@@ -83,6 +83,8 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
     status = diagnostics.wait_for(1, timeout=10.0)[-1].status[0]
     assert status.name == 'impedance_controller'
     assert status.message in ('HOLD', 'TRACK')
+    values = {kv.key: kv.value for kv in status.values}
+    assert values['body_yield'] == 'False'     # at home, far from the cabinet's walls
 
 
 def test_refuses_a_wrong_robot_description(ros_graph):
