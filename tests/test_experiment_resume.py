@@ -3,6 +3,7 @@ import json
 import pathlib
 import subprocess
 
+from paip_bringup.recording import read_bag
 import pytest
 
 PAIP = pathlib.Path(__file__).resolve().parents[1] / 'bin' / 'paip'
@@ -29,13 +30,18 @@ def test_resume_runs_only_the_missing_episodes_and_refuses_other_settings(tmp_pa
     seed0_result = out / 'episodes' / 'objects_6-seed0' / 'episode.json'
     seed0_mtime = seed0_result.stat().st_mtime_ns
 
-    resumed = _paip(*BASE, '--episodes', '2', '--resume', '--out', str(out))
+    # recording is no setting a resume compares: the new episode alone gets a bag
+    resumed = _paip(*BASE, '--episodes', '2', '--resume', '--record', '--out', str(out))
     assert resumed.returncode == 0, resumed.stderr[-2000:]
     lines = _lines(out)
     assert [line['seed'] for line in lines] == [0, 1]
     assert lines[0] == seed0                                  # kept, not run again
     assert seed0_result.stat().st_mtime_ns == seed0_mtime
     assert lines[1]['outcome'] == 'timeout' and lines[1]['sim_time_s'] >= 2.0
+    assert not (out / 'episodes' / 'objects_6-seed0' / 'bag').exists()
+    statuses = [msg for _, _, msg in read_bag(out / 'episodes' / 'objects_6-seed1' / 'bag',
+                                               {'/paip/sim/episode'})]
+    assert statuses, "the recorded episode's bag holds no episode status"
     assert '| objects_6 | paip | 2 |' in (out / 'summary.md').read_text()
 
     other = _paip(*BASE, '--episodes', '3', '--budget', '3', '--resume', '--out', str(out))

@@ -31,7 +31,8 @@ from tqdm import tqdm
 from paip_bringup.cli import EXIT_INTERRUPTED
 from paip_bringup.demo import fig8_scenario_file
 from paip_bringup.graph import default_params_file
-from paip_bringup.run_graph import add_episode_arguments, run_episode
+from paip_bringup.run_graph import (add_episode_arguments, add_record_arguments, records,
+                                    run_episode)
 from paip_bringup.testing import graph_environment
 from paip_sim_bridge.scenario import DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS
 
@@ -192,6 +193,10 @@ def main(argv: list[str] | None = None) -> int:
                         default=DEFAULT_TARGET_PLACEMENT,
                         help="E3 and E4: 'occupied' puts every target inside an operable "
                         'object where one reaches the target window (the case of Fig. 6)')
+    # Recording reads failures a run cannot reproduce alone (a cabinet lost in a run is often
+    # solved when run again by itself); it is not a setting --resume compares, but the bag
+    # costs the supervisor CPU (docs/architecture.md), about 35 MB per minute of sim time.
+    add_record_arguments(parser)
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/experiment'))
     parser.add_argument('--resume', action='store_true',
                         help='keep the finished episodes already in --out (run with the same '
@@ -220,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
             out = args.out / 'episodes' / f'{condition.name}-seed{seed}'
             env = dict(os.environ, **graph_environment(domain, out / 'ros_log'))
             try:
-                summary = run_episode(args, out, record=False,
+                summary = run_episode(args, out, record=records(args),
                                       scenario={**condition.scenario, 'seed': seed}, env=env,
                                       stop=stop)
             except (RuntimeError, TimeoutError) as error:

@@ -60,13 +60,27 @@ def add_episode_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--gui', action='store_true', help="show PyBullet's window")
 
 
+def add_record_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--record`` and ``--record-proximity``, for ``paip graph`` and ``paip experiment``."""
+    parser.add_argument('--record', action='store_true',
+                        help="record a rosbag2 bag (mcap) in each episode's folder")
+    parser.add_argument('--record-proximity', action='store_true',
+                        help='record, with the e-skin rays too, to rebuild the memory pool '
+                        'from the bag (scripts/perception_of_bag.py)')
+
+
+def records(args: argparse.Namespace) -> bool:
+    """Whether the episode is recorded (--record-proximity implies --record)."""
+    return bool(getattr(args, 'record', False) or getattr(args, 'record_proximity', False))
+
+
 def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,
                       scenario: dict | None = None) -> dict[str, dict]:
     """Per-node parameter overrides for one episode."""
     supervisor = {'result_file': str(out / 'episode.json')}
     if record:
         supervisor['bag_path'] = str(out / 'bag')
-        # only `paip graph` has the flag; the demo records without the rays
+        # `paip graph` and `paip experiment` have the flag; the demo records without the rays
         supervisor['record_proximity'] = bool(getattr(args, 'record_proximity', False))
     if args.budget is not None:
         supervisor['episode_budget_s'] = float(args.budget)
@@ -126,16 +140,13 @@ def main(argv: list[str] | None = None) -> int:
     add_episode_arguments(parser)
     parser.add_argument('--composed', action='store_true',
                         help='all nodes in this process on one executor')
-    parser.add_argument('--record', action='store_true', help='record a rosbag2 bag (mcap)')
-    parser.add_argument('--record-proximity', action='store_true',
-                        help='record, with the e-skin rays too, to rebuild the memory pool '
-                        'from the bag (scripts/perception_of_bag.py)')
+    add_record_arguments(parser)
     parser.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/graph'))
     parser.add_argument('--scenario-file', help='a scenario YAML/JSON for the bridge')
     for name, kind in SCENARIO_FLAGS:
         parser.add_argument('--' + name.replace('_', '-'), dest=name, type=kind)
     args = parser.parse_args(argv)
-    summary = run_episode(args, args.out, args.record or args.record_proximity,
+    summary = run_episode(args, args.out, records(args),
                           scenario_from_args(args),
                           composed=args.composed, env=dict(os.environ))
     print(json.dumps({k: summary[k] for k in ('outcome', 'success', 'catastrophic',
