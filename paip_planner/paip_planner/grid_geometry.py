@@ -5,14 +5,18 @@ covers [c, c+1) x [r, r+1). A segment is cut at every grid line it crosses (the 
 the crossings, as in Amanatides-Woo, but computed for all lines at once with numpy); the piece
 between two consecutive cuts lies in exactly one cell, found from its midpoint. The cut points
 themselves are also assigned their cell (half-open rule), so a segment that only touches a
-blocked cell at one point is still reported. This is the check every returned path must pass:
-sampled motion checks clip corners, this does not.
+blocked cell at one point is still reported. A cut within CORNER_EPS of a grid corner reports
+all four cells round the corner: there the crossings of the two lines are a rounding error
+apart, and which of the cells a sliver of the segment lies in is rounding too (a property test
+found a diagonal through (7, 3) whose sliver in cell (6, 2) no cut piece held). This is the
+check every returned path must pass: sampled motion checks clip corners, this does not.
 """
 from __future__ import annotations
 
 import numpy as np
 
 INOPERABLE = 1.0
+CORNER_EPS = 1e-9   # cells: a cut this near a grid corner touches all four cells round it
 
 
 def segment_cells(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -38,6 +42,11 @@ def segment_cells(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.ndarra
     keep = lengths > 0.0
     piece_cells = np.floor(mids[keep]).astype(np.int64)
     point_cells = np.floor(points).astype(np.int64)
+    corner = np.abs(points - np.round(points)).max(axis=1) < CORNER_EPS
+    if corner.any():
+        c = np.round(points[corner]).astype(np.int64)
+        around = np.array([[-1, -1], [-1, 0], [0, -1], [0, 0]], dtype=np.int64)
+        point_cells = np.vstack([point_cells, (c[:, None, :] + around).reshape(-1, 2)])
     return piece_cells, lengths[keep], point_cells
 
 

@@ -3,7 +3,7 @@ import time
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from paip_planner import grid_geometry as gg
 from paip_planner.maps import generate_map_set
@@ -272,6 +272,8 @@ def test_no_returned_path_touches_an_inoperable_cell(case):
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.floats(0.0, 12.0, allow_nan=False), min_size=4, max_size=4))
+# a diagonal a rounding error from the corner (7, 3): its sliver in (6, 2) was missed once
+@example([9.999999999999998, 0.0, 0.0, 9.999999999999998])
 def test_segment_traversal_finds_every_cell_dense_sampling_finds(coords):
     a, b = np.array(coords[:2]), np.array(coords[2:])
     pieces, lengths, points = gg.segment_cells(a, b)
