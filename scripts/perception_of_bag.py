@@ -22,6 +22,7 @@ from types import SimpleNamespace
 import numpy as np
 import yaml
 from paip_bringup.recording import read_bag
+from paip_bringup.ros_messages import stamp_seconds
 from paip_perception.tactile_estimator_node import (PARAMS, ee_state_of, perception_core,
                                                     proximity_scan_of, tactile_frame_of)
 from paip_planner.polygons import point_in_polygon
@@ -90,7 +91,7 @@ def main() -> None:
                 core.on_ee(ee)
         elif topic == '/joint_states':
             core.on_joint_state(list(msg.name), list(msg.position), list(msg.velocity),
-                                msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+                                stamp_seconds(msg.header.stamp))
         elif topic == '/paip/tactile':
             core.on_tactile(tactile_frame_of(msg, workspace)[0])
         else:

@@ -71,7 +71,7 @@ def add_record_arguments(parser: argparse.ArgumentParser) -> None:
 
 def records(args: argparse.Namespace) -> bool:
     """Whether the episode is recorded (--record-proximity implies --record)."""
-    return bool(getattr(args, 'record', False) or getattr(args, 'record_proximity', False))
+    return bool(args.record or args.record_proximity)
 
 
 def episode_overrides(args: argparse.Namespace, out: pathlib.Path, record: bool,

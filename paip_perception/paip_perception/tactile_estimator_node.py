@@ -26,7 +26,7 @@ from std_srvs.srv import Trigger
 from paip_bringup.episode import STATE_NAMES
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
-from paip_bringup.ros_messages import occupancy_grid_msg
+from paip_bringup.ros_messages import occupancy_grid_msg, stamp_seconds
 from paip_msgs.msg import InteractionObject, ObjectArray, ProximityArray, TactileArray
 from paip_perception.contact_kinematics import ArmKinematics
 from paip_perception.estimator import EstimatorConfig
@@ -181,7 +181,7 @@ class TactileEstimatorNode(PaipNode):
         if header.frame_id not in ('', self.p.frame_id):
             self._warn(topic, Counter(wrong_frame=1))
             return None
-        stamp = header.stamp.sec + header.stamp.nanosec * 1e-9
+        stamp = stamp_seconds(header.stamp)
         verdict = self.stamp_guards[topic].check(stamp)
         if verdict == 'time_reset':
             self.get_logger().warn(f'{topic}: time jumped back to {stamp:.3f} s: sim restart, '
@@ -309,7 +309,7 @@ def perception_core(p) -> tuple[Workspace, PerceptionCore]:
 
 def ee_state_of(msg: Odometry) -> tuple:
     """(EeState or None, drop reasons) of one /paip/ee_odom message."""
-    stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    stamp = stamp_seconds(msg.header.stamp)
     pos, lin, ang = msg.pose.pose.position, msg.twist.twist.linear, msg.twist.twist.angular
     return check_ee(stamp, (pos.x, pos.y, pos.z), (lin.x, lin.y, lin.z),
                     (ang.x, ang.y, ang.z))
@@ -317,7 +317,7 @@ def ee_state_of(msg: Odometry) -> tuple:
 
 def tactile_frame_of(msg: TactileArray, workspace: Workspace) -> tuple:
     """(TactileFrame, drop reasons) of one /paip/tactile message."""
-    stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    stamp = stamp_seconds(msg.header.stamp)
     elements = [(e.unit_id, e.in_contact,
                  (e.contact_point.x, e.contact_point.y, e.contact_point.z),
                  (e.normal.x, e.normal.y, e.normal.z), e.normal_force_n, e.link_name)
@@ -327,7 +327,7 @@ def tactile_frame_of(msg: TactileArray, workspace: Workspace) -> tuple:
 
 def proximity_scan_of(msg: ProximityArray, workspace: Workspace) -> tuple:
     """(ProximityScan or None, drop reasons) of one /paip/proximity message."""
-    stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+    stamp = stamp_seconds(msg.header.stamp)
     return check_proximity(
         stamp, msg.unit_ids, np.asarray(msg.origins), np.asarray(msg.directions),
         np.asarray(msg.ranges), msg.min_range_m, msg.max_range_m, workspace)
