@@ -62,8 +62,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
-from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, choose_push,
-                                         clear_shift, rear_extent, unit)
+from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, PushRefusals,
+                                         choose_push, clear_shift, rear_extent, unit)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -167,6 +167,8 @@ class MotionIntention:
         self._push_decided: set[tuple[int, str]] = set()
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
         self.jam_note = ''   # why the last recover_jam found no push (for the node's log)
+        self._host_notes: dict[int, str] = {}   # why an inoperable host was not pushed again
+        self.push_refusals = PushRefusals()   # why the last push choice found none
         self._last_context: tuple[np.ndarray, StagingContext] | None = None
         self.staging_version = 0   # bumped by every new staging (the planner re-loads its map)
         self.t_conf = t_conf
@@ -217,8 +219,10 @@ class MotionIntention:
                 if recovery is not None:
                     return recovery
                 self.focus_id = None
+                note = self._host_notes.get(obj.id)
                 return Intent(UNREACHABLE, task_target, obj.id,
-                              f'task target lies inside inoperable object {obj.id}')
+                              f'task target lies inside inoperable object {obj.id}'
+                              + (f' (jam recovery: {note})' if note else ''))
         by_id = {obj.id: obj for obj in objects}
         focus = by_id.get(self.focus_id) if self.focus_id is not None else None
         if focus is not None and not self.settled(focus):
@@ -426,9 +430,9 @@ class MotionIntention:
             self._push_decided.add((obj.id, 'clear'))
             if self._decide_push(obj, 'clear', ctx, task_target, blocked_direction):
                 return self._push
-            tried.append(obj.id)
-        self.jam_note = (f'objects {tried}: no push with room and a reachable staging point '
-                         'outside the jammed cone' if tried else
+            tried.append(f'object {obj.id}: {self.push_refusals.describe()}')
+        self.jam_note = ('no push with room and a reachable staging point outside the jammed '
+                         f'cone; {"; ".join(tried)}' if tried else
                          'no object near both the target and the arm left to push')
         return None
 
@@ -461,20 +465,43 @@ class MotionIntention:
         active = (push is not None and push.object_id == obj.id
                   and self._push_purpose == 'clear')
         if not active:
-            pressing = unit(task_target - ctx.ee_xy)
-            if (obj.id in self._jam_recovered or pressing is None
-                    or not held_by_friction_only(obj, cfg.theta_max)
-                    or not self._holds_arm(obj, ctx.ee_xy)):
+            if obj.id in self._jam_recovered:
+                self._host_notes.setdefault(obj.id, 'pushed another way once already')
+                return None
+            note = self._host_refusal(obj, task_target, ctx)
+            if note:
+                self._host_notes[obj.id] = note
                 return None
             self._jam_recovered.add(obj.id)
             self._push_decided.add((obj.id, 'clear'))
-            if not self._decide_push(obj, 'clear', ctx, task_target, pressing):
+            self._host_notes[obj.id] = 'pushed another way once, the target still inside'
+            if not self._decide_push(obj, 'clear', ctx, task_target,
+                                     unit(task_target - ctx.ee_xy)):
+                self._host_notes[obj.id] = ('no push with room and a reachable staging point '
+                                            'outside the jammed cone: '
+                                            + self.push_refusals.describe())
                 return None
         plain = Intent(MOTION, task_target, 0,
                        f'task target inside object {obj.id}, found inoperable pushed this way: '
                        'pushing it another way')
         intent = self._through_staging(plain, obj, 'clear', ctx, task_target)
         return intent if intent.staging else None
+
+    def _host_refusal(self, obj: PoolObject, task_target: np.ndarray,
+                      ctx: StagingContext) -> str:
+        """Why the inoperable host of the task target is not pushed again ('' : it may be).
+
+        Said in the UNREACHABLE reason, since a user reading that verdict needs to know
+        whether jam recovery looked at the object at all (E3 objects_9 seed 5, 2026-12-22:
+        UNREACHABLE with jam recovery on and nothing in the log to say why it did not act).
+        """
+        if not held_by_friction_only(obj, self.staging.theta_max):
+            return 'inoperable by its spring or damper, never pushed again'
+        if unit(task_target - ctx.ee_xy) is None:
+            return 'the end effector stands at the target'
+        if not self._holds_arm(obj, ctx.ee_xy):
+            return 'the arm was not the one pushing it'
+        return ''
 
     def _decide_push(self, obj: PoolObject, purpose: str, ctx: StagingContext,
                      task_target: np.ndarray | None,
@@ -503,9 +530,12 @@ class MotionIntention:
         recovering = purpose == 'clear' and blocked_direction is not None
         if recovering:
             through = task_target
+        refusals = PushRefusals()
         plan = choose_push(obj.id, obj.footprint, through, natural, needed, obstacles,
-                           cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view, cone)
+                           cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view, cone,
+                           refusals=refusals)
         if plan is None:
+            self.push_refusals = refusals
             return False
         self._push_recovery = recovering
         if recovering:

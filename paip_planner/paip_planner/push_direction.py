@@ -165,12 +165,36 @@ def unit(vector: np.ndarray) -> np.ndarray | None:
     return None if norm < 1e-9 else np.asarray(vector, dtype=float) / norm
 
 
+@dataclass
+class PushRefusals:
+    """Why choose_push's candidate directions were turned down (for the planner's log).
+
+    Why: "no push" alone does not say which of the chooser's tests bound, the cone, the need,
+    the staging point's reach or the room, and each asks for a different change (E3 objects_9
+    seed 5 and objects_15 seed 5, 2026-12-22: jam recovery found no push, nothing said why).
+    """
+
+    in_cone: int = 0             # within the jammed cone
+    never_clears: int = 0        # no push within the cap clears the target along it
+    staging_unreachable: int = 0
+    too_little_room: int = 0     # room below partial_share of the need
+    best_share: float = 0.0      # the largest room / need among the reachable directions
+
+    def describe(self) -> str:
+        """One clause for a log line; the counts cover every candidate direction."""
+        return (f'{self.in_cone} in the jammed cone, {self.never_clears} never clear the '
+                f'target, {self.staging_unreachable} with the staging point out of reach, '
+                f'{self.too_little_room} with too little room (best {self.best_share:.0%} of '
+                'the push needed)')
+
+
 def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                 natural: np.ndarray, needed, obstacles: list[np.ndarray],
                 geometry: PushGeometry, staging_ok, cap_m: float = 0.15,
                 view: OccupancyView | None = None,
                 blocked_cone_rad: float | None = None,
-                partial_share: float = 0.6) -> PushPlan | None:
+                partial_share: float = 0.6,
+                refusals: PushRefusals | None = None) -> PushPlan | None:
     """A push with more room than the natural one, or None to push the natural way.
 
     ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
@@ -195,8 +219,9 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
     it (at least ``partial_share``) is taken: after a jam any push that moves the object most of
     the way beats pressing on the jammed one (E3 objects_15 seed 5: 5.0 cm of room on the map
     for a need of 5.5 cm, the other directions walled in or out of reach), and the map's
-    completed cells are conservative.
+    completed cells are conservative. ``refusals``, when given, counts why directions failed.
     """
+    tally = refusals if refusals is not None else PushRefusals()
     natural = unit(natural)
     if natural is None or len(footprint) < 3:
         return None
@@ -219,19 +244,25 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         direction = np.array([np.cos(angle), np.sin(angle)])
         turn = float(direction @ natural)
         if turn > max_turn + 1e-9:
+            tally.in_cone += 1
             continue
         need = needed(direction)
         if not np.isfinite(need):
+            tally.never_clears += 1
             continue
         staging = through - direction * (rear_extent(footprint, through, direction)
                                          + geometry.clearance_m)
         if not staging_ok(staging):
+            tally.staging_unreachable += 1
             continue
         free = room(direction, need + geometry.step_m)
         plan = PushPlan(object_id, footprint, direction, staging, free, natural_room)
         if free >= need and (best is None or turn > best[0]):
             best = (turn, plan)
         share = free / max(need, 1e-9)
+        tally.best_share = max(tally.best_share, min(share, 1.0))
+        if share < partial_share:
+            tally.too_little_room += 1
         if (blocked_cone_rad is not None and share >= partial_share
                 and (partial is None or share > partial[0])):
             partial = (share, plan)

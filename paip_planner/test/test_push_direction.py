@@ -4,8 +4,8 @@ import pytest
 
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
-from paip_planner.push_direction import (OccupancyView, PushGeometry, choose_push, room_along,
-                                         room_on_map)
+from paip_planner.push_direction import (OccupancyView, PushGeometry, PushRefusals, choose_push,
+                                         room_along, room_on_map)
 
 LO, HI = np.array([0.30, 0.05]), np.array([0.85, 0.60])
 GEOMETRY = PushGeometry(LO, HI)
@@ -219,8 +219,14 @@ def test_a_jammed_push_is_re_aimed_at_least_the_blocked_cone_away():
     # the least turn that leaves the cone: 67.5 degrees of the 16 directions
     assert float(plan.direction @ back) == pytest.approx(np.cos(3.0 * np.pi / 8.0))
     # no direction outside the cone has a reachable staging point: no plan
+    refusals = PushRefusals()
     assert choose_push(1, host, np.array([0.55, 0.40]), back, need(0.05), [], GEOMETRY,
-                       lambda xy: xy[1] < 0.35, blocked_cone_rad=np.pi / 3.0) is None
+                       lambda xy: xy[1] < 0.35, blocked_cone_rad=np.pi / 3.0,
+                       refusals=refusals) is None
+    # and it says which test bound: the five directions within 60 degrees of the jam, the
+    # eleven others' staging points (all above y 0.35 but the straight-back one's, in the cone)
+    assert (refusals.in_cone, refusals.staging_unreachable) == (5, 11)
+    assert '11 with the staging point out of reach' in refusals.describe()
 
 
 def jam_scene():
@@ -286,6 +292,18 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way_once():
     # the push ends and the target is still inside it (a fixed object): given up
     held = mi.update(target, path, [host], pushing.target, 2.0, always)
     assert held.mode == UNREACHABLE and 'inoperable object 3' in held.reason
+    assert 'pushed another way once, the target still inside' in held.reason
+
+
+def test_a_host_with_no_other_push_is_given_up_saying_so():
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
+    target, host, ee = jam_scene()
+    host.operable, host.theta = False, np.array([60.0, 0.0, 20.0])
+    intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, lambda _xy: False)
+    assert intent.mode == UNREACHABLE and intent.object_id == 3
+    assert 'jam recovery: no push with room and a reachable staging point' in intent.reason
+    again = mi.update(target, np.array([ee, target]), [host], ee, 0.1, lambda _xy: False)
+    assert again.reason == intent.reason     # one verdict, not a new reason every cycle
 
 
 def test_a_host_found_inoperable_away_from_the_arm_is_given_up_at_once():
@@ -295,6 +313,7 @@ def test_a_host_found_inoperable_away_from_the_arm_is_given_up_at_once():
     far = np.array([0.40, 0.15])                           # the arm never pushed it
     intent = mi.update(target, np.array([far, target]), [host], far, 0.0, always)
     assert intent.mode == UNREACHABLE and intent.object_id == 3
+    assert 'jam recovery: the arm was not the one pushing it' in intent.reason
 
 
 @pytest.mark.parametrize('theta', [[450.0, 10.0, 2.0], [50.0, 420.0, 20.0], None])
@@ -306,6 +325,7 @@ def test_a_host_inoperable_by_spring_or_damper_is_never_pushed_again(theta):
     host.theta = None if theta is None else np.array(theta)
     intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
     assert intent.mode == UNREACHABLE and intent.object_id == 3
+    assert 'never pushed again' in intent.reason
     assert mi.recover_jam(np.array([0.0, 1.0]), 8.0) is None
 
 
