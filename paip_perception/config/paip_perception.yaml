@@ -34,6 +34,7 @@
     contact_association_m: 0.03
     point_resolution_m: 0.003
     max_points_per_object: 400
+    max_object_extent_m: 0.0
     wall_margin_m: 0.006
     shelf_hit_max_z_m: 0.005
     carve_radius_m: 0.003

@@ -41,6 +41,7 @@ class PoolConfig:
     carve_radius_m: float = 0.003
     carve_margin_m: float = 0.01
     sweep_max_z_m: float = 0.14
+    max_object_extent_m: float = 0.0   # no object grows wider than this, m (0: no cap)
 
 
 @dataclass
@@ -148,7 +149,7 @@ class MemoryPool:
         for j, obj in enumerate(objs):
             d = np.linalg.norm(hits[:, None, :] - obj.points[None, :, :], axis=2).min(axis=1)
             nearest[:, j] = d
-            near[:, j] = d <= self.config.cluster_radius_m
+            near[:, j] = (d <= self.config.cluster_radius_m) & self._fits(obj, hits)
         count = near.sum(axis=1)
         grown = []
         for j, obj in enumerate(objs):
@@ -239,7 +240,7 @@ class MemoryPool:
         found = []
         for obj in self.objects.values():
             d = float(np.min(np.linalg.norm(obj.points - xy, axis=1)))
-            if d <= radius_m:
+            if d <= radius_m and self._fits(obj, xy.reshape(1, 2))[0]:
                 found.append((d, obj.id))
         return sorted(found)
 
@@ -260,17 +261,42 @@ class MemoryPool:
         return obj
 
     def _merge(self, ids: list[int]) -> PoolObject:
-        """Merge untouched objects among ids into the best one; return the one kept."""
+        """Merge untouched objects among ids into the best one; return the one kept.
+
+        A merge that would make the kept object wider than max_object_extent_m is refused: no
+        object of the cabinet is that wide, so the hit bridging the two is ambiguous (two
+        neighbours a few mm apart), not proof of one object. Why: in E3 objects_9 seed 5 the
+        first object pushed absorbed its neighbours until its footprint was 26 to 31 cm
+        across, held the task target that lay in no true object, and once proven inoperable
+        ended the episode UNREACHABLE (docs/results/HISTORY.md, "The footprint behind 9 s5's
+        UNREACHABLE" and "A merge cap for the memory pool").
+        """
         objs = [self.objects[i] for i in ids]
         keep = max(objs, key=lambda o: (o.estimator.samples, o.touched, -o.id))
         for other in objs:
-            if other is keep or other.touched:
+            if other is keep or other.touched or self._too_wide(keep, other):
                 continue
             keep.points = np.vstack([keep.points, other.points])
             keep.first_seen_s = min(keep.first_seen_s, other.first_seen_s)
             self.tracker.forget(other.id)
             del self.objects[other.id]
         return keep
+
+    def _too_wide(self, keep: PoolObject, other: PoolObject) -> bool:
+        """Whether keep and other together would be wider than max_object_extent_m."""
+        cap = self.config.max_object_extent_m
+        if cap <= 0.0:
+            return False
+        corners = np.vstack([keep.footprint(), other.footprint()])
+        return float(np.max(np.linalg.norm(corners[:, None] - corners[None], axis=2))) > cap
+
+    def _fits(self, obj: PoolObject, xy: np.ndarray) -> np.ndarray:
+        """Mask of points (N, 2) that leave obj no wider than max_object_extent_m."""
+        cap = self.config.max_object_extent_m
+        if cap <= 0.0:
+            return np.ones(len(xy), dtype=bool)
+        corners = obj.footprint()
+        return np.linalg.norm(xy[:, None, :] - corners[None, :, :], axis=2).max(axis=1) <= cap
 
     def _add_point(self, obj: PoolObject, xy: np.ndarray, stamp_s: float) -> None:
         """Add a point unless one lies within point_resolution_m; cap the count (oldest go)."""

@@ -99,6 +99,9 @@ PARAMS = [
               0.001, 0.5),
     ParamSpec('point_resolution_m', 0.003, 'Object points closer than this are merged, m.',
               0.0, 0.1),
+    ParamSpec('max_object_extent_m', 0.0, 'No pool object grows or merges wider than this: a'
+              ' hit beyond it starts another object, m (0: no cap; the generated cabinet'
+              ' objects are at most 0.144 m across).', 0.0, 10.0),
     ParamSpec('max_points_per_object', 400, 'Cap on stored surface points per object.', 3, 100000),
     ParamSpec('wall_margin_m', 0.006, 'Hits this close to the side walls / back are walls, m.',
               0.0, 0.1),
@@ -292,7 +295,8 @@ def perception_core(p) -> tuple[Workspace, PerceptionCore]:
         workspace,
         PoolConfig(p.cluster_radius_m, p.contact_association_m, p.point_resolution_m,
                    p.max_points_per_object, p.wall_margin_m, p.shelf_hit_max_z_m,
-                   p.carve_radius_m, p.carve_margin_m, p.sweep_max_z_m),
+                   p.carve_radius_m, p.carve_margin_m, p.sweep_max_z_m,
+                   p.max_object_extent_m),
         EstimatorConfig(tuple(p.theta_max), p.force_noise_std_n, p.prior_std_scale,
                         p.forgetting_factor, p.velocity_deadband_m_s, p.gate_sigma,
                         p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,

@@ -3,7 +3,8 @@ import numpy as np
 from hypothesis import given, settings, strategies as st
 
 from paip_perception.frames import ContactReading, EeState, ProximityScan, TactileFrame
-from paip_perception.memory_pool import ESTIMATING, MODELLED, UNMODELLED, MemoryPool
+from paip_perception.memory_pool import (ESTIMATING, MODELLED, UNMODELLED, MemoryPool,
+                                         PoolConfig)
 from paip_perception.observed_grid import FREE, SURFACE, UNSEEN, ObservedGrid
 from paip_perception.perception_core import PerceptionCore
 from paip_perception.workspace import Workspace
@@ -44,6 +45,24 @@ def test_parts_seen_apart_merge_when_bridged():
     assert len(pool.objects) == 2
     pool.add_proximity(scan_at(box_face(0.41, 0.45, 0.30, 6), (0.43, 0.27)))
     assert len(pool.objects) == 1
+
+
+def test_neighbours_a_few_mm_apart_stay_apart_under_the_extent_cap():
+    # two 10 cm faces 4 mm apart (the generator's gap): the proximity rings cannot tell them
+    # apart by distance, so without a cap the second joins the first, 24 cm wide
+    faces = [box_face(0.40, 0.50, 0.30), box_face(0.504, 0.604, 0.30)]
+    widths = {}
+    for cap in (0.0, 0.16):
+        pool = MemoryPool(WS, PoolConfig(max_object_extent_m=cap))
+        for k, face in enumerate(faces):
+            for half in (face[:6], face[6:]):
+                pool.add_proximity(scan_at(half, (float(half[:, 0].mean()), 0.27), stamp=k))
+        widths[cap] = sorted(float(np.ptp(o.footprint()[:, 0])) for o in pool.objects.values())
+    assert len(widths[0.0]) == 1 and widths[0.0][0] > 0.2
+    assert len(widths[0.16]) >= 2 and max(widths[0.16]) <= 0.16
+    # a bridge between the capped parts is refused too: no merge wider than the cap
+    pool.add_proximity(scan_at(box_face(0.49, 0.52, 0.30, 8), (0.505, 0.27), stamp=3))
+    assert max(float(np.ptp(o.footprint()[:, 0])) for o in pool.objects.values()) <= 0.16
 
 
 def test_rays_through_a_vanished_surface_carve_it():

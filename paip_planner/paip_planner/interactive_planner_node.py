@@ -26,7 +26,7 @@ from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHA
 from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTLE_S,
                                             WORKSPACE, PlannerNodeBase)
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path, seed_ompl
-from paip_planner.push_direction import OccupancyView, PushGeometry, unit
+from paip_planner.push_direction import OccupancyView, unit
 from paip_planner.polygons import cells_inside
 from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
 from paip_planner.ros_convert import pool_from_msg
@@ -144,15 +144,8 @@ class InteractivePlannerNode(PlannerNodeBase):
 
     def __init__(self):
         super().__init__('interactive_planner', PARAMS)
-        n = self.p.grid_size
         seed_ompl(self.p.seed)
-        self.planner = GridPlanner(range_cells=self.p.range_cells, cost_weight=self.p.cost_weight,
-                                   free_first=self.p.free_first, expected_shape=(n, n),
-                                   seed=self.p.seed,
-                                   inflation_radius_cells=(self.p.inflation_radius_m
-                                                           / self.frame.resolution_m),
-                                   inflation_cost=self.p.inflation_cost,
-                                   search_iterations=self.p.search_iterations or None)
+        self.planner = GridPlanner.from_params(self.p, self.frame.resolution_m)
         self.commitment = (Commitment(self.p.cost_weight, self.p.switch_improvement)
                            if self.p.switch_improvement > 0.0 else None)
         self.intention = MotionIntention(self.p.t_conf, self.p.footprint_margin_m,
@@ -176,15 +169,10 @@ class InteractivePlannerNode(PlannerNodeBase):
     def _staging_config(self) -> StagingConfig | None:
         if not (self.p.push_staging or self.p.jam_recovery):
             return None
-        if len(self.p.theta_max) != 3 or min(self.p.theta_max) <= 0.0:
-            raise ParameterError("parameter 'theta_max' refused: three positive values expected")
-        geometry = PushGeometry(self.workspace_lo, self.workspace_hi,
-                                clearance_m=self.p.push_clearance_m)
-        return StagingConfig(geometry, self.p.perception_push_m, self.p.wrist_radius_m,
-                             self.p.staging_tolerance_m, self.p.staging_timeout_s,
-                             proactive=self.p.push_staging,
-                             jam_recovery=self.p.jam_recovery,
-                             theta_max=tuple(float(v) for v in self.p.theta_max))
+        try:
+            return StagingConfig.from_params(self.p, self.workspace_lo, self.workspace_hi)
+        except ValueError as error:
+            raise ParameterError(str(error)) from None
 
     # --- inputs (executor thread): store the latest good value ----------------------------
     def _unknown_cost(self) -> float:
@@ -268,7 +256,7 @@ class InteractivePlannerNode(PlannerNodeBase):
 
         def staging_ok(xy: np.ndarray) -> bool:
             return (self.planner.cost is not None
-                    and self.planner.reachable(self._nearest_traversable(start),
+                    and self.planner.reachable(self.planner.nearest_traversable(start),
                                                self.frame.to_cells(xy)))
         view = (OccupancyView(occupied, self.frame.origin, self.frame.resolution_m)
                 if occupied is not None else None)
@@ -292,12 +280,12 @@ class InteractivePlannerNode(PlannerNodeBase):
     def _replan(self, intent: Intent, ee: np.ndarray, task: np.ndarray, grid_stamp,
                 now_s: float, t0: float) -> None:
         ee_cells = self.frame.to_cells(ee)
-        start = self._nearest_traversable(ee_cells)
+        start = self.planner.nearest_traversable(ee_cells)
         result = None
         if intent.mode != UNREACHABLE:
             goal = self.frame.to_cells(intent.target)
             if intent.mode == PERCEPTION:
-                goal = self._nearest_traversable(goal)
+                goal = self.planner.nearest_traversable(goal)
             result = self._plan_push_line(intent, ee, start, goal)
             if result is None or not result.success:
                 result = self.planner.plan(start, goal, self._time_limit_s())
@@ -393,26 +381,6 @@ class InteractivePlannerNode(PlannerNodeBase):
         if near is None:
             return self.planner.plan(start, goal, self._time_limit_s())
         return self.planner.plan(start, near, self._time_limit_s())
-
-    def _nearest_traversable(self, goal: np.ndarray) -> np.ndarray:
-        """The point if it lies in a map cell below cost 1, else the nearest such cell's centre.
-
-        For a perception target: an object's edge to touch it; for the end effector: the way
-        into the map (arriving from outside it, or standing in a cell marked inoperable).
-        """
-        cost = self.planner.cost
-        h, w = cost.shape
-        inside = 0.0 <= goal[0] < w and 0.0 <= goal[1] < h
-        c, r = int(np.clip(goal[0], 0, w - 1)), int(np.clip(goal[1], 0, h - 1))
-        if inside and cost[r, c] < 1.0:
-            return goal
-        if cost[r, c] < 1.0:
-            return np.array([c + 0.5, r + 0.5])
-        rows, cols = np.nonzero(cost < 1.0)
-        if len(rows) == 0:
-            return goal
-        k = int(np.argmin((rows - r) ** 2 + (cols - c) ** 2))
-        return np.array([cols[k] + 0.5, rows[k] + 0.5])
 
     def _publish(self, path_cells: np.ndarray, result, reused: bool, intent: Intent,
                  task: np.ndarray, grid_stamp, solve_time_s: float) -> None:

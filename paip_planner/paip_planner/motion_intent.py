@@ -100,6 +100,22 @@ class StagingConfig:
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
     holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
 
+    @classmethod
+    def from_params(cls, p, workspace_lo: np.ndarray, workspace_hi: np.ndarray) -> StagingConfig:
+        """The interactive planner's config from its parameters (attributes of ``p``).
+
+        One place for the node and the offline scripts (scripts/push_choice_of_bag.py), so a
+        bag is judged with the pushes the node would have chosen. ValueError on a bad theta_max.
+        """
+        if len(p.theta_max) != 3 or min(p.theta_max) <= 0.0:
+            raise ValueError("parameter 'theta_max' refused: three positive values expected")
+        geometry = PushGeometry(np.asarray(workspace_lo, dtype=float),
+                                np.asarray(workspace_hi, dtype=float),
+                                clearance_m=p.push_clearance_m)
+        return cls(geometry, p.perception_push_m, p.wrist_radius_m, p.staging_tolerance_m,
+                   p.staging_timeout_s, proactive=p.push_staging, jam_recovery=p.jam_recovery,
+                   theta_max=tuple(float(v) for v in p.theta_max))
+
 
 def held_by_friction_only(obj: PoolObject, theta_max: tuple[float, float, float]) -> bool:
     """Inoperable by its friction alone (f at theta_max), as stall and blocked verdicts find.

@@ -326,6 +326,19 @@ class GridPlanner:
         self._tiers: dict[str, tuple[GridSpace, object]] = {}
         self._shape: tuple[int, int] | None = None
 
+    @classmethod
+    def from_params(cls, p, resolution_m: float) -> GridPlanner:
+        """The interactive planner's planner from its parameters (attributes of ``p``).
+
+        One place for the node and the offline scripts that judge a bag as the node would.
+        """
+        n = p.grid_size
+        return cls(range_cells=p.range_cells, cost_weight=p.cost_weight,
+                   free_first=p.free_first, expected_shape=(n, n), seed=p.seed,
+                   inflation_radius_cells=p.inflation_radius_m / resolution_m,
+                   inflation_cost=p.inflation_cost,
+                   search_iterations=p.search_iterations or None)
+
     def set_map(self, cost: np.ndarray) -> None:
         """Validate and load a cost grid in [0, 1] (1 inoperable); ValueError on a bad grid."""
         grid = gg.inflate_inoperable(validate_grid(cost, self.expected_shape),
@@ -437,6 +450,26 @@ class GridPlanner:
             return None
         rows, cols = np.nonzero(labels == labels[r, c])
         k = int(np.argmin((cols + 0.5 - goal[0]) ** 2 + (rows + 0.5 - goal[1]) ** 2))
+        return np.array([cols[k] + 0.5, rows[k] + 0.5])
+
+    def nearest_traversable(self, goal: np.ndarray) -> np.ndarray:
+        """The point if it lies in a map cell below cost 1, else the nearest such cell's centre.
+
+        For a perception target: an object's edge to touch it; for the end effector: the way
+        into the map (arriving from outside it, or standing in a cell marked inoperable).
+        """
+        cost = self.cost
+        h, w = cost.shape
+        inside = 0.0 <= goal[0] < w and 0.0 <= goal[1] < h
+        c, r = int(np.clip(goal[0], 0, w - 1)), int(np.clip(goal[1], 0, h - 1))
+        if inside and cost[r, c] < 1.0:
+            return goal
+        if cost[r, c] < 1.0:
+            return np.array([c + 0.5, r + 0.5])
+        rows, cols = np.nonzero(cost < 1.0)
+        if len(rows) == 0:
+            return goal
+        k = int(np.argmin((rows - r) ** 2 + (cols - c) ** 2))
         return np.array([cols[k] + 0.5, rows[k] + 0.5])
 
     def reachable(self, start: np.ndarray, goal: np.ndarray) -> bool:

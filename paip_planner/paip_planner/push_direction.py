@@ -16,7 +16,7 @@ cabinets that already worked keep their pushes.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -165,6 +165,17 @@ def unit(vector: np.ndarray) -> np.ndarray | None:
     return None if norm < 1e-9 else np.asarray(vector, dtype=float) / norm
 
 
+@dataclass(frozen=True)
+class Candidate:
+    """One direction choose_push weighed, and what it found (world, m)."""
+
+    direction: np.ndarray
+    verdict: str                       # one of PushRefusals.VERDICTS
+    need_m: float = float('nan')       # the push that clears the target along it
+    staging: np.ndarray | None = None  # where the wrist would start it
+    room_m: float = float('nan')       # free translation before a wall or an object
+
+
 @dataclass
 class PushRefusals:
     """Why choose_push's candidate directions were turned down (for the planner's log).
@@ -172,20 +183,30 @@ class PushRefusals:
     Why: "no push" alone does not say which of the chooser's tests bound, the cone, the need,
     the staging point's reach or the room, and each asks for a different change (E3 objects_9
     seed 5 and objects_15 seed 5, 2026-12-22: jam recovery found no push, nothing said why).
+    ``candidates`` keeps every direction for offline study (scripts/push_choice_of_bag.py).
     """
 
-    in_cone: int = 0             # within the jammed cone
-    never_clears: int = 0        # no push within the cap clears the target along it
-    staging_unreachable: int = 0
-    too_little_room: int = 0     # room below partial_share of the need
-    best_share: float = 0.0      # the largest room / need among the reachable directions
+    VERDICTS = ('in_cone', 'never_clears', 'staging_unreachable', 'too_little_room',
+                'partial', 'enough')
+    candidates: list[Candidate] = field(default_factory=list)
+
+    def count(self, verdict: str) -> int:
+        """How many directions got this verdict."""
+        return sum(c.verdict == verdict for c in self.candidates)
+
+    @property
+    def best_share(self) -> float:
+        """The largest room / need among the directions whose staging point is reachable."""
+        shares = [min(c.room_m / max(c.need_m, 1e-9), 1.0) for c in self.candidates
+                  if np.isfinite(c.room_m)]
+        return max(shares, default=0.0)
 
     def describe(self) -> str:
         """One clause for a log line; the counts cover every candidate direction."""
-        return (f'{self.in_cone} in the jammed cone, {self.never_clears} never clear the '
-                f'target, {self.staging_unreachable} with the staging point out of reach, '
-                f'{self.too_little_room} with too little room (best {self.best_share:.0%} of '
-                'the push needed)')
+        return (f'{self.count("in_cone")} in the jammed cone, {self.count("never_clears")} '
+                f'never clear the target, {self.count("staging_unreachable")} with the staging '
+                f'point out of reach, {self.count("too_little_room")} with too little room '
+                f'(best {self.best_share:.0%} of the push needed)')
 
 
 def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
@@ -244,25 +265,25 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         direction = np.array([np.cos(angle), np.sin(angle)])
         turn = float(direction @ natural)
         if turn > max_turn + 1e-9:
-            tally.in_cone += 1
+            tally.candidates.append(Candidate(direction, 'in_cone'))
             continue
         need = needed(direction)
         if not np.isfinite(need):
-            tally.never_clears += 1
+            tally.candidates.append(Candidate(direction, 'never_clears', need))
             continue
         staging = through - direction * (rear_extent(footprint, through, direction)
                                          + geometry.clearance_m)
         if not staging_ok(staging):
-            tally.staging_unreachable += 1
+            tally.candidates.append(Candidate(direction, 'staging_unreachable', need, staging))
             continue
         free = room(direction, need + geometry.step_m)
         plan = PushPlan(object_id, footprint, direction, staging, free, natural_room)
         if free >= need and (best is None or turn > best[0]):
             best = (turn, plan)
         share = free / max(need, 1e-9)
-        tally.best_share = max(tally.best_share, min(share, 1.0))
-        if share < partial_share:
-            tally.too_little_room += 1
+        verdict = ('enough' if free >= need else
+                   'partial' if share >= partial_share else 'too_little_room')
+        tally.candidates.append(Candidate(direction, verdict, need, staging, free))
         if (blocked_cone_rad is not None and share >= partial_share
                 and (partial is None or share > partial[0])):
             partial = (share, plan)

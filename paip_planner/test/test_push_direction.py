@@ -225,7 +225,8 @@ def test_a_jammed_push_is_re_aimed_at_least_the_blocked_cone_away():
                        refusals=refusals) is None
     # and it says which test bound: the five directions within 60 degrees of the jam, the
     # eleven others' staging points (all above y 0.35 but the straight-back one's, in the cone)
-    assert (refusals.in_cone, refusals.staging_unreachable) == (5, 11)
+    assert (refusals.count('in_cone'), refusals.count('staging_unreachable')) == (5, 11)
+    assert len(refusals.candidates) == GEOMETRY.directions
     assert '11 with the staging point out of reach' in refusals.describe()
 
 
