@@ -88,6 +88,9 @@ def main() -> None:
     p = planner_params(args.episode)
     p.jam_recovery = True   # ask the chooser even where the episode ran without it
     snap = snapshot(bag, at_s)
+    missing = sorted(TOPICS - {'/paip/sim/ground_truth'} - set(snap))
+    if missing:
+        raise SystemExit(f'{bag}: nothing on {", ".join(missing)} by {at_s:.1f} s')
     cmap, arm_msg = snap['/paip/cost_map'], snap['/paip/planner/arm_reach']
     origin = (cmap.info.origin.position.x, cmap.info.origin.position.y)
     frame = GridFrame(origin, cmap.info.resolution)

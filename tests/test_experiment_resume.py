@@ -2,6 +2,7 @@
 import json
 import pathlib
 import subprocess
+import sys
 
 from paip_bringup.recording import read_bag
 import pytest
@@ -42,6 +43,15 @@ def test_resume_runs_only_the_missing_episodes_and_refuses_other_settings(tmp_pa
     statuses = [msg for _, _, msg in read_bag(out / 'episodes' / 'objects_6-seed1' / 'bag',
                                                {'/paip/sim/episode'})]
     assert statuses, "the recorded episode's bag holds no episode status"
+    # the bag scripts read an experiment's episode folder (bag and params.yaml) as it is
+    picture = tmp_path / 'push_choice.png'
+    choice = subprocess.run(
+        [sys.executable, str(PAIP.parents[1] / 'scripts' / 'push_choice_of_bag.py'),
+         str(out / 'episodes' / 'objects_6-seed1'), '--picture', str(picture)],
+        capture_output=True, text=True, timeout=120)
+    assert choice.returncode == 0, choice.stderr[-2000:]
+    assert 'end effector (' in choice.stdout and 'recover_jam: ' in choice.stdout
+    assert picture.stat().st_size > 0
     assert '| objects_6 | paip | 2 |' in (out / 'summary.md').read_text()
 
     other = _paip(*BASE, '--episodes', '3', '--budget', '3', '--resume', '--out', str(out))

@@ -34,7 +34,10 @@
     contact_association_m: 0.03
     point_resolution_m: 0.003
     max_points_per_object: 400
-    max_object_extent_m: 0.0
+    # no pool object wider than this (m): neighbours a few mm apart are one blob to the
+    # proximity rings otherwise (E3 run 14: 19 of 60 episodes had a pool object wider than
+    # any in the cabinet, up to 31.5 cm; the generated objects are at most 14.4 cm across)
+    max_object_extent_m: 0.16
     wall_margin_m: 0.006
     shelf_hit_max_z_m: 0.005
     carve_radius_m: 0.003

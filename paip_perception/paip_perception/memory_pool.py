@@ -3,7 +3,11 @@
 Proximity has a low spatial resolution, so single rays mean little; accumulated over time
 they outline objects. Each hit joins the object it lies near (within cluster_radius_m of one
 of its points) or starts a new one; a hit that bridges objects nobody has touched yet merges
-them (they were one object seen in parts). Contacts are associated the same way and feed the
+them (they were one object seen in parts). Neither may make an object wider than
+max_object_extent_m: neighbours a few mm apart are within cluster_radius_m of each other, so
+without the cap the first object pushed grew over its neighbours (in E3 up to 31.5 cm across,
+the cabinet's widest object being 14.4 cm), held task targets no true object held, and
+proven inoperable ended episodes UNREACHABLE. Contacts are associated the same way and feed the
 object's interaction tracker and theta estimator. A pushed object moves: its points shift by
 the contact displacement along the push direction, so the pool follows what the arm does.
 
@@ -41,7 +45,7 @@ class PoolConfig:
     carve_radius_m: float = 0.003
     carve_margin_m: float = 0.01
     sweep_max_z_m: float = 0.14
-    max_object_extent_m: float = 0.0   # no object grows wider than this, m (0: no cap)
+    max_object_extent_m: float = 0.16  # no object grows wider than this, m (0: no cap)
 
 
 @dataclass

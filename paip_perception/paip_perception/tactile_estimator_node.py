@@ -99,9 +99,10 @@ PARAMS = [
               0.001, 0.5),
     ParamSpec('point_resolution_m', 0.003, 'Object points closer than this are merged, m.',
               0.0, 0.1),
-    ParamSpec('max_object_extent_m', 0.0, 'No pool object grows or merges wider than this: a'
-              ' hit beyond it starts another object, m (0: no cap; the generated cabinet'
-              ' objects are at most 0.144 m across).', 0.0, 10.0),
+    ParamSpec('max_object_extent_m', 0.16, 'No pool object grows or merges wider than this: a'
+              ' hit beyond it starts another object, m (0: no cap). Set it just above the'
+              ' widest object the cabinet holds (the generated ones: 0.144 m across).',
+              0.0, 10.0),
     ParamSpec('max_points_per_object', 400, 'Cap on stored surface points per object.', 3, 100000),
     ParamSpec('wall_margin_m', 0.006, 'Hits this close to the side walls / back are walls, m.',
               0.0, 0.1),
