@@ -44,7 +44,8 @@
     # or the target's host found inoperable under the push, go round that object once and push
     # it at least 60 degrees away from the jammed way, straight through the task target and
     # ending there (objects spring back when let go). Off: on the E3 cabinets it was aimed at
-    # (scripts/e3_hard_cabinets.sh, 2026-12-16) it acted as designed and solved none (README)
+    # (scripts/e3_hard_cabinets.sh, 2026-12-16) it acted as designed and solved none, and the
+    # full E3 sweep with it on gave 56 of 60, no gain (README, run 14)
     jam_recovery: false
     theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception: jam recovery
     #                                  pushes an inoperable object again only when friction

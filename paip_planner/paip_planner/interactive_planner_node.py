@@ -103,7 +103,8 @@ PARAMS = (
               'under its push, go round that object once and push it along a direction at '
               'least 60 degrees from the jammed one, straight through the task target and '
               'ending there (MotionIntention.recover_jam). Off: on the E3 cabinets it was aimed '
-              'at it acted as designed but solved none (README).'),
+              'at it acted as designed but solved none, and the full E3 sweep with it on gave '
+              '56 of 60, no gain (README, run 14). Its log says why it found no push.'),
     ParamSpec('theta_max', [400.0, 400.0, 20.0],
               'Interaction limit [k N/m, c N s/m, f N]; must match paip_perception. Jam '
               'recovery pushes an inoperable object again only when its friction alone reaches '
