@@ -12,7 +12,8 @@ its staging point and why that point is out of reach (the arm reach layer, an in
 occupied cell, or only no connection), the room. The picture shows the map, the arm reach
 layer, the pool's and the true footprints and the staging points by verdict.
 Written for the E3 cabinets jam recovery found no push in (objects_9 seed 5, objects_15
-seed 5; docs/results/HISTORY.md, "Why jam recovery finds no push").
+seed 5; docs/results/HISTORY.md, "Jam recovery measured, why it finds no push, and the
+pool's objects capped at 16 cm").
 """
 import argparse
 import pathlib

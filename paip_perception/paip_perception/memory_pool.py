@@ -273,7 +273,8 @@ class MemoryPool:
         first object pushed absorbed its neighbours until its footprint was 26 to 31 cm
         across, held the task target that lay in no true object, and once proven inoperable
         ended the episode UNREACHABLE (docs/results/HISTORY.md, "The footprint behind 9 s5's
-        UNREACHABLE" and "A merge cap for the memory pool").
+        UNREACHABLE" and "Jam recovery measured, why it finds no push, and the pool's objects
+        capped at 16 cm").
         """
         objs = [self.objects[i] for i in ids]
         keep = max(objs, key=lambda o: (o.estimator.samples, o.touched, -o.id))
