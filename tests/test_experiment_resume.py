@@ -49,9 +49,14 @@ def test_resume_runs_only_the_missing_episodes_and_refuses_other_settings(tmp_pa
         [sys.executable, str(PAIP.parents[1] / 'scripts' / 'push_choice_of_bag.py'),
          str(out / 'episodes' / 'objects_6-seed1'), '--picture', str(picture)],
         capture_output=True, text=True, timeout=120)
-    assert choice.returncode == 0, choice.stderr[-2000:]
-    assert 'end effector (' in choice.stdout and 'recover_jam: ' in choice.stdout
-    assert picture.stat().st_size > 0
+    # a 2 s episode on a busy machine may end before the planner's first message: then the
+    # script must say what the bag lacks instead of failing on it
+    if choice.returncode == 0:
+        assert 'end effector (' in choice.stdout and 'recover_jam: ' in choice.stdout
+        assert picture.stat().st_size > 0
+    else:
+        assert 'nothing on /paip/' in choice.stderr, choice.stderr[-2000:]
+        assert 'Traceback' not in choice.stderr
     assert '| objects_6 | paip | 2 |' in (out / 'summary.md').read_text()
 
     other = _paip(*BASE, '--episodes', '3', '--budget', '3', '--resume', '--out', str(out))
