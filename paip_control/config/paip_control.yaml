@@ -15,7 +15,7 @@
     tool_tilt_trigger: always     # always | contact_ahead (tilted once the skin meets an object ahead)
     #                               | held_ahead (once held 1 s pressing on past the plan's end at one)
     tool_tilt_contact_n: 2.0      # N of skin force that counts as that contact
-    tool_tilt_held_s: 1.0         # held_ahead: sim s held (below 5 mm/s) before the tilt
+    tool_tilt_held_s: 1.0         # held_ahead: sim s held (closing on the plan's end < 5 mm/s)
     home_joint_positions: [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
     tool_tilt_rad: 0.0            # tool tilted about world x, top towards -y (all nodes agree)
     # Impedance law (world axes). 300 N/m in the plane: see architecture.md for why not 100.

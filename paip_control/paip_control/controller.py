@@ -28,7 +28,7 @@ TILT_TRIGGERS = ('always', 'contact_ahead', 'held_ahead')
 # A contact is ahead of the wrist (or behind it) when the skin's normal, from the object into
 # the skin, points back along -y (or along +y) within 60 degrees.
 CONTACT_SIDE_COS = 0.5
-# held_ahead: the control point slower than this counts as held, m/s.
+# held_ahead: the control point closing on the plan's end slower than this counts as held, m/s.
 HELD_SPEED_M_S = 0.005
 
 
@@ -193,10 +193,13 @@ class ImpedanceController:
         contact_ahead the tool stays down until the skin meets an object ahead of the wrist,
         and is down again once it meets one behind (a new episode starts down too). That
         tilted at the first touch, 4.5 s into the demo, and lost as many E3 cabinets as it
-        won (run 9). held_ahead waits for the case the tilt is for: the arm held (slower than
-        HELD_SPEED_M_S) for tool_tilt_held_s while it presses on past the end of its plan
-        against an object ahead, the jam a few millimetres short of a target (the bags of 11
-        s2 and 12 s1: 7 and 8 mm short at 17 to 18 N).
+        won (run 9). held_ahead waits for the case the tilt is for: the arm held (closing on
+        the plan's end slower than HELD_SPEED_M_S) for tool_tilt_held_s while it presses on
+        past that end against an object ahead, the jam a few millimetres short of a target
+        (the bags of 11 s2 and 12 s1: 7 and 8 mm short at 17 to 18 N). Held is measured along
+        the way to the end, not as the arm's speed: pressed on a jammed face the arm slides
+        along it, and a bag of E3 14 s5 (2026-12-22) slid 4 mm to and fro at 9 mm/s, 2 to 3 cm
+        short with link 6 on the object, so the trigger never saw a held second in 60 s.
         """
         cfg = self.config
         if cfg.tool_tilt_trigger == 'always':
@@ -207,7 +210,7 @@ class ImpedanceController:
         if cfg.tool_tilt_trigger == 'held_ahead':
             # the arm's speed (J qd) only here: the other triggers need none, every cycle
             held = (ahead and self._press_m > 0.0
-                    and float(np.linalg.norm(arm.xd[:2])) < HELD_SPEED_M_S)
+                    and self._closing_speed_m_s(arm) < HELD_SPEED_M_S)
             self._held_s = self._held_s + dt_s if held else 0.0
             ahead = self._held_s >= cfg.tool_tilt_held_s
         if ahead:
@@ -215,6 +218,14 @@ class ImpedanceController:
         elif behind:
             self._tilted = False
         return cfg.tool_tilt_rad if self._tilted else 0.0
+
+    def _closing_speed_m_s(self, arm) -> float:
+        """The control point's speed towards the goal it presses on past (negative: away)."""
+        error = self._press_goal - arm.x[:2]
+        distance = float(np.linalg.norm(error))
+        if distance < 1e-9:
+            return 0.0
+        return float(arm.xd[:2] @ error) / distance
 
     def _slew_tilt(self, rot: np.ndarray, goal_rad: float, dt_s: float) -> float:
         """The tilt to command: from the arm's own towards goal_rad at a bounded rate.

@@ -57,8 +57,9 @@ PARAMS = [
               'Skin force that counts as a contact for tool_tilt_trigger contact_ahead or '
               'held_ahead, N.', min=0.0, max=100.0),
     ParamSpec('tool_tilt_held_s', 1.0,
-              'tool_tilt_trigger held_ahead: sim seconds held (control point slower than '
-              '5 mm/s) pressing on against an object ahead before the tool tilts.',
+              'tool_tilt_trigger held_ahead: sim seconds held (control point closing on its '
+              'plan\'s end slower than 5 mm/s) pressing on against an object ahead before the '
+              'tool tilts.',
               min=0.0, max=60.0),
     ParamSpec('stiffness_n_m', [300.0, 300.0, 600.0], 'Cartesian stiffness K (x, y, z), N/m.'),
     ParamSpec('damping_ns_m', [40.0, 40.0, 60.0], 'Cartesian damping D (x, y, z), N s/m.'),

@@ -405,15 +405,19 @@ def test_with_contact_ahead_the_tool_tilts_after_a_touch_ahead_and_is_down_after
     assert peak < 1.0 and 'STOPPED' not in states
 
 
-def tilt_after_pressing(contact: Contact | None, held: bool,
-                        seconds: float = 1.5) -> tuple[float, bool]:
+def tilt_after_pressing(contact: Contact | None, held: bool, seconds: float = 1.5,
+                        slide_m_s: float = 0.0) -> tuple[float, bool]:
     """held_ahead: the arm's tilt, and whether the trigger holds it tilted (tool_tilted),
     once it has pressed towards a plan end 1 cm ahead for
     ``seconds`` (held: the joints read still, as against a jammed object; else the simulated
     arm moves freely) with ``contact`` felt, and then moved freely for 2 s without contact.
-    The reference reaches the plan's end after about 0.3 s, and the press begins there."""
+    The reference reaches the plan's end after about 0.3 s, and the press begins there.
+    ``slide_m_s``: held, the joints' speeds read the control point sliding to and fro along
+    x (across the way to the plan's end) at this speed, 4 mm each way."""
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
+    slide_qd = np.linalg.pinv(arm.jacobian(HOME)[:3]) @ np.array([slide_m_s, 0.0, 0.0])
+    turn_s = 0.004 / slide_m_s if slide_m_s > 0.0 else np.inf
     ctl = ImpedanceController(arm, ControllerConfig(
         q_home=HOME, tactile_timeout_s=0.0, plan_timeout_s=0.0, tool_tilt_rad=np.radians(10.0),
         tool_tilt_trigger='held_ahead', tool_tilt_held_s=1.0))
@@ -425,7 +429,8 @@ def tilt_after_pressing(contact: Contact | None, held: bool,
             for _ in range(int(phase_s / DT)):
                 q, qd = sim.joints()
                 ctl.set_contact(phase_contact or NO_CONTACT, t_s)
-                result = ctl.update(q, np.zeros(7) if still else qd, t_s)
+                sliding = slide_qd * (1.0 if (t_s // turn_s) % 2 == 0 else -1.0)
+                result = ctl.update(q, sliding if still else qd, t_s)
                 if not still:
                     sim.step(np.zeros(7) if result.command is None else result.command.tau)
                 t_s += DT
@@ -443,6 +448,9 @@ def test_with_held_ahead_the_tool_tilts_only_once_held_pressing_on_an_object_ahe
     1 s pressing on past the plan's end with an object ahead tilts it, and it stays tilted."""
     ahead = Contact(5.0, np.array([0.0, -1.0, 0.0]))
     tilt_rad, tilted = tilt_after_pressing(ahead, held=True)
+    assert tilted and abs(tilt_rad - np.radians(10.0)) < 0.01
+    # sliding along the jammed face is no progress to the plan's end (the bag of E3 14 s5)
+    tilt_rad, tilted = tilt_after_pressing(ahead, held=True, slide_m_s=0.009)
     assert tilted and abs(tilt_rad - np.radians(10.0)) < 0.01
     for tilt_rad, tilted in (tilt_after_pressing(ahead, held=True, seconds=1.0),  # not yet 1 s
                              tilt_after_pressing(None, held=True),
