@@ -54,7 +54,8 @@ def conditions(experiment: str,
     objects at zero fixed probability", so fixation is the only way an object is inoperable.
     The paper does not say how often its targets lie inside an object: ``target_placement``
     'mixed' (the default) puts about half of them there, 'occupied' every one it can, the case
-    Fig. 6 shows as representative (see paip_sim_bridge.scenario.TARGET_PLACEMENTS).
+    Fig. 6 shows as representative, 'covered' every one, moving an object over the target
+    where none reaches it (see paip_sim_bridge.scenario.TARGET_PLACEMENTS).
     """
     def generated(objects: int, fixed: float, targets: int = 1) -> dict:
         return {'object_count': objects, 'fixed_probability': fixed,
@@ -192,7 +193,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS,
                         default=DEFAULT_TARGET_PLACEMENT,
                         help="E3 and E4: 'occupied' puts every target inside an operable "
-                        'object where one reaches the target window (the case of Fig. 6)')
+                        "object where one reaches the target window (the case of Fig. 6); "
+                        "'covered' also moves one there where none does")
     # Recording reads failures a run cannot reproduce alone (a cabinet lost in a run is often
     # solved when run again by itself); it is not a setting --resume compares, but the bag
     # costs the supervisor CPU (docs/architecture.md), about 35 MB per minute of sim time.

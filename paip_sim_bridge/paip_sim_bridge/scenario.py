@@ -66,9 +66,14 @@ TARGET_IN_OBJECT_PROBABILITY = 0.5
 # of an operable object standing in the target window, else anywhere in the window (about half
 # of E4's targets then lie free, where the baselines need no push). 'occupied': a uniform point
 # of the window inside an operable object, the case Fig. 6 of the paper shows as representative
-# of E4 (the target occupied by a movable object, which only pushing reaches).
+# of E4 (the target occupied by a movable object, which only pushing reaches); where no operable
+# object reaches the window (10 of E4's 36 objects_1..6 cabinets), the target lies anywhere in it.
+# 'covered': as 'occupied', and where no operable object reaches the window one is moved there to
+# hold the target (the rest of the layout stays), so that every target needs a push: the reading
+# of the paper's baseline test in which its model-based planner, which never pushes, succeeds
+# about one time in ten. The layout then differs from the seed's other placements.
 DEFAULT_TARGET_PLACEMENT = 'mixed'
-TARGET_PLACEMENTS = (DEFAULT_TARGET_PLACEMENT, 'occupied')
+TARGET_PLACEMENTS = (DEFAULT_TARGET_PLACEMENT, 'occupied', 'covered')
 SCHEMA_VERSION = 1
 MAX_FRICTION_COEFFICIENT = 8.0
 
@@ -518,7 +523,8 @@ def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
     """1 to 3 targets in the clutter, drawn as ``cfg.target_placement`` says (TARGET_PLACEMENTS).
 
     Never in a fixed or inoperable object: only a catastrophic push could reach it. Where no
-    operable object reaches into the window ('occupied'), the target lies anywhere in it.
+    operable object reaches into the window, 'occupied' puts the target anywhere in it and
+    'covered' moves one there (_covering_move).
     """
     lo = np.asarray(cfg.workspace_min_xy) + [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_FRONT_M]
     hi = np.asarray(cfg.workspace_max_xy) - [TARGET_MARGIN_SIDES_M, TARGET_MARGIN_BACK_M]
@@ -530,8 +536,10 @@ def _draw_targets(rng: np.random.Generator, cfg: GeneratorConfig,
     targets: list[list[float]] = []
     for _ in range(cfg.target_count):
         point = None
-        if cfg.target_placement == 'occupied':
+        if cfg.target_placement in ('occupied', 'covered'):
             point = _occupied_point(rng, lo, hi, objects, fixed, targets)
+        if point is None and cfg.target_placement == 'covered':
+            point = _covering_move(rng, cfg, lo, hi, objects, fixed, targets)
         if point is None:
             point = _mixed_point(rng, lo, hi, movable, fixed, targets)
         targets.append([_r(point[0]), _r(point[1]), _r(cfg.ee_height_m)])
@@ -569,6 +577,36 @@ def _occupied_point(rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray,
         point = rng.uniform(lo, hi)
         if any(point_in_convex(point, f, 0.01) for f in hosts) and _apart(point, fixed, targets):
             return point
+    return None
+
+
+def _covering_move(rng: np.random.Generator, cfg: GeneratorConfig, lo: np.ndarray,
+                   hi: np.ndarray, objects: list[ObjectSpec], fixed: list[np.ndarray],
+                   targets: list[list[float]], attempts: int = 300) -> np.ndarray | None:
+    """'covered': move an operable object over a point of the window; the point, or None.
+
+    The object nearest the window's centre goes first (the least change of the layout); it
+    keeps its shape and theta, and its new pose is rejection-sampled as _place_objects does,
+    the point 1 cm inside its footprint. Only objects that hold no earlier target may move.
+    """
+    ws_lo, ws_hi = np.asarray(cfg.workspace_min_xy), np.asarray(cfg.workspace_max_xy)
+    keepout = np.asarray(HOME_KEEPOUT)
+    held = [o for o in objects for t in targets
+            if point_in_convex(np.asarray(t[:2]), o.footprint(), 0.0)]
+    centre = (lo + hi) / 2.0
+    movable = sorted((o for o in objects if o.operable() and o not in held),
+                     key=lambda o: float(np.linalg.norm(np.asarray(o.xy) - centre)))
+    for obj in movable:
+        others = [o.footprint() for o in objects if o is not obj]
+        for _ in range(attempts):
+            point = rng.uniform(lo, hi)
+            xy = point + rng.uniform(-0.01, 0.01, size=2)
+            yaw = _r(rng.uniform(-math.pi, math.pi))
+            poly = obj.footprint([_r(v) for v in xy], yaw)
+            if (point_in_convex(point, poly, 0.01) and _apart(point, fixed, targets)
+                    and _free_of(poly, others, ws_lo, ws_hi, keepout)):
+                obj.xy, obj.yaw = [_r(v) for v in xy], yaw
+                return point
     return None
 
 

@@ -160,6 +160,33 @@ def test_occupied_placement_puts_the_targets_inside_operable_objects():
     assert occupied_share('mixed', 10, range(40)) < 0.75
 
 
+def test_covered_placement_moves_an_object_over_a_target_the_window_leaves_free():
+    """'covered' needs a push for every target, also where 'occupied' finds no host."""
+    for count in (1, 2, 3):
+        assert occupied_share('covered', count, range(30)) == 1.0
+    assert occupied_share('occupied', 1, range(30)) < 0.9   # the case 'covered' is for
+    moved = 0
+    for seed in range(30):
+        occupied = make(seed, object_count=1, fixed_probability=0.0, target_placement='occupied')
+        covered = make(seed, object_count=1, fixed_probability=0.0, target_placement='covered')
+        if covered.objects == occupied.objects:
+            assert covered.targets == occupied.targets   # a host was there: nothing moves
+            continue
+        moved += 1
+        (obj,) = covered.objects
+        assert obj.theta == occupied.objects[0].theta and obj.dims == occupied.objects[0].dims
+    assert moved > 0
+    # with more objects the moved one still keeps the generator's gaps and walls
+    for seed in range(30):
+        s = make(seed, object_count=6, fixed_probability=0.1, target_count=3,
+                 target_placement='covered')
+        polys = [o.footprint() for o in s.objects]
+        assert not any(sc.convex_overlap(a, b, sc.OBJECT_GAP_M - 1e-6)
+                       for i, a in enumerate(polys) for b in polys[i + 1:])
+        lo, hi = np.asarray(s.workspace_min_xy), np.asarray(s.workspace_max_xy)
+        assert all(np.all(p.min(0) >= lo) and np.all(p.max(0) <= hi) for p in polys)
+
+
 def test_target_placement_changes_the_targets_only():
     """The same seed gives the same objects, so a placement is compared on the same layout."""
     mixed = make(11, object_count=9, fixed_probability=0.1, target_count=3)
