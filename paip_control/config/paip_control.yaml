@@ -61,6 +61,9 @@
     # Closer than this the task yields: the reference stops at the arm until the clearance is
     # 1.5 times this (the guard's 15 N alone lost to a 26 N push, E3 9 s5 bag, 2026-12-22).
     body_yield_distance_m: 0.01   # m; 0: never
+    # across the guard's band the task's planar force clamp falls with the clearance, to 0 at
+    # body_yield_distance_m (a held push bent the elbow into the left wall in E3 9 s5)
+    body_press_scaling: true
     # Loop.
     trigger: joint_state
     control_rate_hz: 240.0

@@ -54,6 +54,7 @@ class ControllerConfig:
     end_press_rate_m_s: float = 0.01
     end_press_limit_m: float = 0.05
     body_yield_distance_m: float = 0.01   # ImpedanceController._body_yields (0: never)
+    body_press_scaling: bool = True       # ImpedanceController._planar_force_limit_n
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -295,6 +296,31 @@ class ImpedanceController:
                           and nearest.distance_m < limit_m)
         return nearest.distance_m if self._yielding else None
 
+    def _planar_force_limit_n(self, repulsion: BodyRepulsion | None) -> float | None:
+        """The task's planar force clamp for this cycle: lower as the body nears the cabinet.
+
+        Bags of E3 9 s5 (2026-12-24) held the end effector pressing into the gap between two
+        objects by the left wall: the reference ran 6 cm ahead, the push rose to 16 to 18 N
+        through the wrist and forearm, and the elbow's clearance to the wall fell with it,
+        from 16 to 10 mm in a second, until the yield dropped the push at once; then the
+        arm went on and pressed again, five times in one episode, and in two full runs of
+        that day the elbow met the wall (373.1 N). The clearance follows the push, so the
+        push now follows the clearance: across the guard's band, from its activation
+        distance down to body_yield_distance_m, the clamp falls linearly from the gains'
+        max_planar_force_n to zero, the way speed and separation monitoring (ISO/TS 15066)
+        scales a robot's speed with its distance to a person. Outside the band (everywhere
+        but near a wall, in most episodes) nothing changes. None: the gains' clamp.
+        """
+        nearest = None if repulsion is None else repulsion.nearest
+        if not self.config.body_press_scaling or nearest is None or nearest.link < 0:
+            return None
+        band_hi = self.guard.config.activation_distance_m
+        band_lo = min(self.config.body_yield_distance_m, band_hi)
+        if band_hi <= band_lo or nearest.distance_m >= band_hi:
+            return None
+        share = (nearest.distance_m - band_lo) / (band_hi - band_lo)
+        return self.config.gains.max_planar_force_n * float(np.clip(share, 0.0, 1.0))
+
     def _runaway_check(self, qd: np.ndarray) -> str | None:
         """Why not to command (a joint far faster than any tracking needs), or None.
 
@@ -394,7 +420,8 @@ class ImpedanceController:
         xd_d = np.array([ref.velocity[0], ref.velocity[1], 0.0])
         target = Target(x=x_d, xd=xd_d, yaw_rad=self.yaw_rad, q_home=self.config.q_home,
                         tilt_rad=self._slew_tilt(arm.rot, self._tilt_goal(contact, arm, dt),
-                                                 dt))
+                                                 dt),
+                        planar_force_limit_n=self._planar_force_limit_n(repulsion))
         command = compute_torque(arm, target, self.config.gains,
                                  None if repulsion is None else repulsion.tau)
         nearest = None if repulsion is None else repulsion.nearest

@@ -110,6 +110,7 @@ class Target:
     yaw_rad: float           # desired tool yaw (tool pointing down)
     q_home: np.ndarray       # (n,) null-space posture, rad
     tilt_rad: float = 0.0    # the tool axis tilted about world x (tool_rotation)
+    planar_force_limit_n: float | None = None   # this cycle's planar clamp (None: the gains')
 
 
 @dataclass(frozen=True)
@@ -155,9 +156,11 @@ def compute_torque(state: ArmState, target: Target, gains: ImpedanceGains,
     """
     e_x = target.x - state.x
     force_k = gains.stiffness_n_m * e_x
+    limit_n = (gains.max_planar_force_n if target.planar_force_limit_n is None
+               else min(gains.max_planar_force_n, max(0.0, target.planar_force_limit_n)))
     planar = float(np.linalg.norm(force_k[:2]))
-    if planar > gains.max_planar_force_n:
-        force_k[:2] *= gains.max_planar_force_n / planar
+    if planar > limit_n:
+        force_k[:2] *= limit_n / planar
     force_k[2] = np.clip(force_k[2], -gains.max_vertical_force_n, gains.max_vertical_force_n)
     e_r = rotation_error(tool_rotation(target.yaw_rad, target.tilt_rad), state.rot)
     wrench_k = np.concatenate([force_k + gains.damping_ns_m * target.xd,

@@ -128,6 +128,11 @@ PARAMS = [
               'The arm\'s body closer than this to the cabinet: the reference stops where the '
               'arm is (no lead, no pressing on) until the clearance is 1.5 times this, so the '
               'task cannot push the body through the guard (0: never), m.', 0.0, 0.2),
+    ParamSpec('body_press_scaling', True,
+              'Within the body guard\'s band (body_guard_distance_m down to '
+              'body_yield_distance_m) the task\'s planar force clamp falls linearly to zero '
+              'with the body\'s clearance to the cabinet, so a held push cannot bend the elbow '
+              'into a wall (false: the full clamp up to the yield).'),
     ParamSpec('tactile_timeout_s', 0.5,
               'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
               0.0, 3600.0),
@@ -182,7 +187,8 @@ class ImpedanceControllerNode(PaipNode):
             compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
             resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
             end_press_rate_m_s=p.end_press_rate_m_s, end_press_limit_m=p.end_press_limit_m,
-            body_yield_distance_m=p.body_yield_distance_m, gains=gains, safety=safety)
+            body_yield_distance_m=p.body_yield_distance_m,
+            body_press_scaling=p.body_press_scaling, gains=gains, safety=safety)
         self.controller = ImpedanceController(self.model, config, self._body_guard(q_home))
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None

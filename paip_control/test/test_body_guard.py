@@ -51,10 +51,12 @@ def test_point_jacobian_matches_finite_differences(model):
 
 
 def follow(path: np.ndarray, guarded: bool, seconds: float,
-           yield_m: float = ControllerConfig.body_yield_distance_m) -> dict:
+           yield_m: float = ControllerConfig.body_yield_distance_m,
+           scaling: bool = ControllerConfig.body_press_scaling) -> dict:
     """The loop's controller (20 N planar clamp) along path in the cabinet, guard on or off.
 
-    ``yield_m``: the controller's body_yield_distance_m (0: the task never yields).
+    ``yield_m``: the controller's body_yield_distance_m (0: the task never yields);
+    ``scaling``: its body_press_scaling.
     """
     sim = ArmSim()
     arm = ArmModel(base_xyz=BASE_XYZ)
@@ -65,7 +67,7 @@ def follow(path: np.ndarray, guarded: bool, seconds: float,
         guard = BodyGuard(ArmClearance(arm, HOME, yaw, CABINET), BodyGuardConfig())
     ctl = ImpedanceController(arm, ControllerConfig(
         q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
-        body_yield_distance_m=yield_m,
+        body_yield_distance_m=yield_m, body_press_scaling=scaling,
         gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
                              max_planar_force_n=20.0)), guard)
     ctl.set_plan(path, 0.0)
@@ -100,14 +102,26 @@ def test_the_guard_keeps_the_elbow_off_the_wall_where_the_point_path_would_put_i
 
 
 def test_past_the_reach_layer_the_task_yields_before_it_overpowers_the_guard():
-    unyielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, yield_m=0.0)
+    unyielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, yield_m=0.0,
+                        scaling=False)
     assert ELBOW_LINK in unyielding['wall_force']    # the guard alone loses to the task...
     assert unyielding['yield_cycles'] == 0
-    yielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0)
+    yielding = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, scaling=False)
     assert yielding['wall_force'] == {}              # ...which yields 1 cm from the wall
     assert min(yielding['clearance']) > 0.005
     assert any('yields to the body guard' in reason for reason in yielding['reasons'])
     assert yielding['yield_cycles'] > 0              # reported, for the episode's record
+
+
+def test_the_push_fades_with_the_clearance_so_the_body_stays_out_of_the_yield():
+    """The task's clamp falls across the guard's band: the held arm settles, no relay."""
+    relay = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, scaling=False)
+    faded = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0)
+    assert faded['wall_force'] == {}
+    assert faded['yield_cycles'] == 0 < relay['yield_cycles']
+    assert min(faded['clearance']) > ControllerConfig.body_yield_distance_m
+    assert min(faded['clearance']) > min(relay['clearance']) + 0.001   # 11.7 against 9.8 mm
+    assert max(faded['guard_force']) < max(relay['guard_force'])
 
 
 def test_the_guard_is_silent_in_the_middle_of_the_cabinet():
