@@ -54,7 +54,7 @@ class ControllerConfig:
     end_press_rate_m_s: float = 0.01
     end_press_limit_m: float = 0.05
     body_yield_distance_m: float = 0.01   # ImpedanceController._body_yields (0: never)
-    body_press_scaling: bool = True       # ImpedanceController._planar_force_limit_n
+    body_press_scaling: bool = False      # ImpedanceController._planar_force_limit_n
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 

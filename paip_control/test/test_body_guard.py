@@ -116,7 +116,7 @@ def test_past_the_reach_layer_the_task_yields_before_it_overpowers_the_guard():
 def test_the_push_fades_with_the_clearance_so_the_body_stays_out_of_the_yield():
     """The task's clamp falls across the guard's band: the held arm settles, no relay."""
     relay = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, scaling=False)
-    faded = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0)
+    faded = follow(PAST_THE_LEFT_BORDER, guarded=True, seconds=12.0, scaling=True)
     assert faded['wall_force'] == {}
     assert faded['yield_cycles'] == 0 < relay['yield_cycles']
     assert min(faded['clearance']) > ControllerConfig.body_yield_distance_m
