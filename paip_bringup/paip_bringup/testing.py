@@ -28,7 +28,7 @@ import yaml
 from ament_index_python.packages import PackageNotFoundError, get_package_prefix
 from domain_coordinator import domain_id as reserve_domain_id
 from rclpy.context import Context
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
 REPO_ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -195,7 +195,10 @@ class RosGraph:
         self.env['PYTHONUNBUFFERED'] = '1'
         self.context = Context()
         rclpy.init(context=self.context, domain_id=domain_id)
-        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        # single-threaded: the probe's callbacks only append, and rclpy's MultiThreadedExecutor
+        # (4 threads) lost up to 93 % of the 240 Hz streams on an idle machine (2026-12-24:
+        # 167 of 2417 odometry messages), failing test_with_bridge whenever nothing else ran
+        self.executor = SingleThreadedExecutor(context=self.context)
         self.node = Node('paip_test_probe', context=self.context)
         self.executor.add_node(self.node)
         self._processes: list[NodeProcess] = []
