@@ -309,7 +309,9 @@ class ImpedanceController:
         distance down to body_yield_distance_m, the clamp falls linearly from the gains'
         max_planar_force_n to zero, the way speed and separation monitoring (ISO/TS 15066)
         scales a robot's speed with its distance to a person. Outside the band (everywhere
-        but near a wall, in most episodes) nothing changes. None: the gains' clamp.
+        but near a wall, in most episodes) nothing changes. None: the gains' clamp. Off by
+        default (body_press_scaling): the band is the planners' whole 2 cm margin, so the fade
+        also took an ordinary push on a fixed box by the left wall to 0 N (test_with_bridge).
         """
         nearest = None if repulsion is None else repulsion.nearest
         if not self.config.body_press_scaling or nearest is None or nearest.link < 0:
