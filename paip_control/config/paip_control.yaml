@@ -62,9 +62,8 @@
     # 1.5 times this (the guard's 15 N alone lost to a 26 N push, E3 9 s5 bag, 2026-12-22).
     body_yield_distance_m: 0.01   # m; 0: never
     # true: across the guard's band the task's planar force clamp falls with the clearance, to 0
-    # at body_yield_distance_m (a held push bent the elbow into the left wall in E3 9 s5); off,
-    # since it also took the press on a fixed box by the left wall (test_with_bridge) to 0 N
-    body_press_scaling: false
+    # at body_yield_distance_m (a held push bent the elbow into the left wall in E3 9 s5)
+    body_press_scaling: true
     # Loop.
     trigger: joint_state
     control_rate_hz: 240.0

@@ -54,7 +54,7 @@ class ControllerConfig:
     end_press_rate_m_s: float = 0.01
     end_press_limit_m: float = 0.05
     body_yield_distance_m: float = 0.01   # ImpedanceController._body_yields (0: never)
-    body_press_scaling: bool = False      # ImpedanceController._planar_force_limit_n
+    body_press_scaling: bool = True       # ImpedanceController._planar_force_limit_n
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -309,9 +309,10 @@ class ImpedanceController:
         distance down to body_yield_distance_m, the clamp falls linearly from the gains'
         max_planar_force_n to zero, the way speed and separation monitoring (ISO/TS 15066)
         scales a robot's speed with its distance to a person. Outside the band (everywhere
-        but near a wall, in most episodes) nothing changes. None: the gains' clamp. Off by
-        default (body_press_scaling): the band is the planners' whole 2 cm margin, so the fade
-        also took an ordinary push on a fixed box by the left wall to 0 N (test_with_bridge).
+        but near a wall, in most episodes) nothing changes. None: the gains' clamp (also with
+        body_press_scaling false). It was off for a day because test_with_bridge's fixed box
+        read 0 N of press with it on; that was the test probe losing the skin's messages
+        (b096a51): the arm's body stays over 5 cm from every wall in that test.
         """
         nearest = None if repulsion is None else repulsion.nearest
         if not self.config.body_press_scaling or nearest is None or nearest.link < 0:

@@ -128,11 +128,11 @@ PARAMS = [
               'The arm\'s body closer than this to the cabinet: the reference stops where the '
               'arm is (no lead, no pressing on) until the clearance is 1.5 times this, so the '
               'task cannot push the body through the guard (0: never), m.', 0.0, 0.2),
-    ParamSpec('body_press_scaling', False,
+    ParamSpec('body_press_scaling', True,
               'Within the body guard\'s band (body_guard_distance_m down to '
               'body_yield_distance_m) the task\'s planar force clamp falls linearly to zero '
               'with the body\'s clearance to the cabinet, so a held push cannot bend the elbow '
-              'into a wall (false, the default: the full clamp up to the yield).'),
+              'into a wall (false: the full clamp up to the yield).'),
     ParamSpec('tactile_timeout_s', 0.5,
               'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
               0.0, 3600.0),
