@@ -56,14 +56,18 @@
     cabinet_height_m: 0.75
     body_guard_distance_m: 0.02   # m (the planners' arm_clearance_m); 0: off
     body_guard_stiffness_n_m: 1000.0
-    body_guard_damping_ns_m: 30.0
+    body_guard_damping_ns_m: 100.0
     body_guard_max_force_n: 15.0
+    # From this clearance in, before the spring, the damper alone brakes the body's approach:
+    # a held arm's self-motion snapped the elbow from over 2 cm to the wall in 0.1 s (E3 9 s5)
+    body_guard_braking_distance_m: 0.05   # m; 0: the damper acts with the spring only
     # Closer than this the task yields: the reference stops at the arm until the clearance is
     # 1.5 times this (the guard's 15 N alone lost to a 26 N push, E3 9 s5 bag, 2026-12-22).
     body_yield_distance_m: 0.01   # m; 0: never
     # true: across the guard's band the task's planar force clamp falls with the clearance, to 0
     # at body_yield_distance_m (a held push bent the elbow into the left wall in E3 9 s5)
     body_press_scaling: true
+    body_press_distance_m: 0.02   # m: where that fade starts (the guard's spring's reach)
     # Loop.
     trigger: joint_state
     control_rate_hz: 240.0

@@ -34,8 +34,9 @@ class BodyGuardConfig:
 
     activation_distance_m: float = 0.02
     stiffness_n_m: float = 1000.0
-    damping_ns_m: float = 30.0
+    damping_ns_m: float = 100.0
     max_force_n: float = 15.0
+    braking_distance_m: float = 0.05  # the damper alone acts from here in (<= activation: off)
 
 
 @dataclass(frozen=True)
@@ -59,18 +60,25 @@ class BodyGuard:
         """The arm model the clearance is measured with."""
         return self.clearance.model
 
-    def repulsion(self, q: np.ndarray, qd: np.ndarray) -> BodyRepulsion:
-        """The torque at (q, qd); the model must have been set to q (``model.state`` does)."""
+    def repulsion(self, q: np.ndarray, qd: np.ndarray,
+                  watch_distance_m: float = 0.0) -> BodyRepulsion:
+        """The torque at (q, qd); the model must have been set to q (``model.state`` does).
+
+        ``nearest`` is reported out to the larger of the activation distance and
+        ``watch_distance_m`` (the controller fades its push from further out than the guard
+        pushes back); beyond the activation distance the torque is zero.
+        """
         cfg = self.config
         zero = np.zeros(self.model.dof)
         if cfg.activation_distance_m <= 0.0:
             return BodyRepulsion(zero, 0.0, None)
-        nearest = self.clearance.closest_point(cfg.activation_distance_m)
-        if nearest is None or nearest.link < 0:
+        reach_m = max(cfg.activation_distance_m, cfg.braking_distance_m)
+        nearest = self.clearance.closest_point(max(reach_m, watch_distance_m))
+        if nearest is None or nearest.link < 0 or nearest.distance_m >= reach_m:
             return BodyRepulsion(zero, 0.0, nearest)   # the base (-1) is fixed: nothing to do
         jac = self.model.point_jacobian(q, nearest.link, nearest.point)
         closing_m_s = -float(nearest.normal @ (jac @ np.asarray(qd, dtype=float)))
-        spring = cfg.stiffness_n_m * (cfg.activation_distance_m - nearest.distance_m)
+        spring = cfg.stiffness_n_m * max(0.0, cfg.activation_distance_m - nearest.distance_m)
         magnitude = float(np.clip(spring + cfg.damping_ns_m * closing_m_s, 0.0,
                                   cfg.max_force_n))
         if magnitude <= 0.0:

@@ -27,17 +27,12 @@ from std_msgs.msg import Float64MultiArray
 
 from paip_bringup.node_main import run_node
 from paip_bringup.ros_messages import stamp_seconds
-from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
-from paip_control.controller import (
-    TILT_TRIGGERS, ControllerConfig, CycleResult, ImpedanceController, order_joint_state,
-)
-from paip_control.impedance import ImpedanceGains, yaw_of_down_rotation
+from paip_bringup.params import ParamSpec, declare_parameters
+from paip_control.controller import TILT_TRIGGERS, CycleResult, order_joint_state
 from paip_control.arm_params import (ARM_MODEL_PARAMS, CABINET_HEIGHT, WORKSPACE_MAX,
-                                     WORKSPACE_MIN, arm_model_from_params,
-                                     cabinet_boxes_from_params, vector_param)
-from paip_control.body_guard import BodyGuard, BodyGuardConfig
-from paip_control.reachability import ArmClearance
-from paip_control.safety import ControlState, SafetyConfig, strongest_contact
+                                     WORKSPACE_MIN)
+from paip_control.controller_params import controller_from_params
+from paip_control.safety import ControlState, strongest_contact
 
 WARN_PERIOD_S = 2.0
 
@@ -120,10 +115,14 @@ PARAMS = [
               0.0, 0.2),
     ParamSpec('body_guard_stiffness_n_m', 1000.0,
               'Repulsion per metre inside body_guard_distance_m, N/m.', 0.0, 1e5),
-    ParamSpec('body_guard_damping_ns_m', 30.0,
+    ParamSpec('body_guard_damping_ns_m', 100.0,
               'Repulsion per m/s of the point closing on the cabinet, N s/m.', 0.0, 1e4),
     ParamSpec('body_guard_max_force_n', 15.0, 'Clamp of the body guard\'s repulsion, N.',
               0.0, 200.0),
+    ParamSpec('body_guard_braking_distance_m', 0.05,
+              'From this clearance in (when larger than body_guard_distance_m) the guard\'s '
+              'damper alone brakes the body\'s approach to the cabinet, before its spring '
+              'acts, m (0 or up to body_guard_distance_m: with the spring only).', 0.0, 0.2),
     ParamSpec('body_yield_distance_m', 0.01,
               'The arm\'s body closer than this to the cabinet: the reference stops where the '
               'arm is (no lead, no pressing on) until the clearance is 1.5 times this, so the '
@@ -133,6 +132,9 @@ PARAMS = [
               'body_yield_distance_m) the task\'s planar force clamp falls linearly to zero '
               'with the body\'s clearance to the cabinet, so a held push cannot bend the elbow '
               'into a wall (false: the full clamp up to the yield).'),
+    ParamSpec('body_press_distance_m', 0.02,
+              'With body_press_scaling, the body\'s clearance where the planar force clamp '
+              'starts to fall (to zero at body_yield_distance_m), m.', 0.0, 0.2),
     ParamSpec('tactile_timeout_s', 0.5,
               'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
               0.0, 3600.0),
@@ -158,38 +160,8 @@ class ImpedanceControllerNode(PaipNode):
     def __init__(self) -> None:
         super().__init__('impedance_controller')
         self.p = p = declare_parameters(self, PARAMS)
-        self.model, q_home = arm_model_from_params(p)
-        n = self.model.dof
-        gains = ImpedanceGains(
-            stiffness_n_m=vector_param(p.stiffness_n_m, 'stiffness_n_m', 3),
-            damping_ns_m=vector_param(p.damping_ns_m, 'damping_ns_m', 3),
-            rot_stiffness_nm_rad=vector_param(p.rot_stiffness_nm_rad, 'rot_stiffness_nm_rad', 3),
-            rot_damping_nms_rad=vector_param(p.rot_damping_nms_rad, 'rot_damping_nms_rad', 3),
-            nullspace_stiffness_nm_rad=p.nullspace_stiffness_nm_rad,
-            nullspace_damping_rate_1_s=p.nullspace_damping_rate_1_s,
-            max_planar_force_n=p.max_planar_force_n, max_vertical_force_n=p.max_vertical_force_n,
-            torque_limits_nm=vector_param(p.torque_limits_nm, 'torque_limits_nm', n),
-            damping_dt_limit=p.damping_dt_limit, dt_s=p.physics_dt_s)
-        if np.any(gains.stiffness_n_m[:2] <= 0.0):
-            raise ParameterError("parameter 'stiffness_n_m' refused: x and y must be > 0.")
-        safety = SafetyConfig(
-            force_limit_n=p.force_limit_n, slowdown_fraction=p.slowdown_fraction,
-            backoff_fraction=p.backoff_fraction, resume_fraction=p.resume_fraction,
-            backoff_speed_m_s=p.backoff_speed_m_s, backoff_distance_m=p.backoff_distance_m)
-        config = ControllerConfig(
-            q_home=q_home,
-            ee_height_m=p.ee_height_m, tool_tilt_rad=p.tool_tilt_rad,
-            tool_tilt_rate_rad_s=p.tool_tilt_rate_rad_s,
-            tool_tilt_trigger=p.tool_tilt_trigger, tool_tilt_contact_n=p.tool_tilt_contact_n,
-            tool_tilt_held_s=p.tool_tilt_held_s,
-            speed_m_s=p.speed_m_s, accel_m_s2=p.accel_m_s2,
-            plan_timeout_s=p.plan_timeout_s, tactile_timeout_s=p.tactile_timeout_s,
-            compensate_coriolis=p.compensate_coriolis, runaway_speed_rad_s=p.runaway_speed_rad_s,
-            resume_speed_rad_s=p.resume_speed_rad_s, end_tolerance_m=p.end_tolerance_m,
-            end_press_rate_m_s=p.end_press_rate_m_s, end_press_limit_m=p.end_press_limit_m,
-            body_yield_distance_m=p.body_yield_distance_m,
-            body_press_scaling=p.body_press_scaling, gains=gains, safety=safety)
-        self.controller = ImpedanceController(self.model, config, self._body_guard(q_home))
+        self.controller = controller_from_params(p)
+        self.model = self.controller.model
         self._last_stamp_s: float | None = None
         self._latest: tuple[np.ndarray, np.ndarray, list[int], float] | None = None
         self._order: list[int] | None = None
@@ -369,19 +341,6 @@ class ImpedanceControllerNode(PaipNode):
             self.get_logger().warning('no joint states for over 1 s: not commanding',
                                       throttle_duration_sec=10.0)
         self._publish_diagnostics(None, self._last_stamp_s or 0.0)
-
-    def _body_guard(self, q_home: np.ndarray) -> BodyGuard | None:
-        """The repulsion that keeps the arm's body off the cabinet (paip_control.body_guard)."""
-        p = self.p
-        if p.body_guard_distance_m <= 0.0:
-            return None
-        yaw = yaw_of_down_rotation(self.model.pose(q_home)[1])
-        clearance = ArmClearance(self.model, q_home, yaw, cabinet_boxes_from_params(p),
-                                 tilt_rad=p.tool_tilt_rad)
-        return BodyGuard(clearance, BodyGuardConfig(
-            activation_distance_m=p.body_guard_distance_m,
-            stiffness_n_m=p.body_guard_stiffness_n_m, damping_ns_m=p.body_guard_damping_ns_m,
-            max_force_n=p.body_guard_max_force_n))
 
     def _publish_diagnostics(self, result: CycleResult | None, stamp: float) -> None:
         status = DiagnosticStatus(name='impedance_controller', hardware_id='paip_arm')

@@ -20,6 +20,8 @@ NEAR_RIGHT_WALL = np.array([[0.575, 0.08], [0.575, 0.28], [0.70, 0.28]])
 # Past the reach layer's border (x 0.43 at this depth): the reference leads the arm by up to
 # the force clamp, and 20 N of task force overpowers the guard's 15 N at the elbow.
 PAST_THE_LEFT_BORDER = np.array([[0.575, 0.08], [0.575, 0.33], [0.31, 0.33]])
+# Inside the reach layer, the elbow about 3.5 cm from the left wall at rest.
+NEAR_THE_LEFT_BORDER = np.array([[0.575, 0.08], [0.575, 0.33], [0.45, 0.33]])
 
 
 def test_point_jacobian_matches_finite_differences(model):
@@ -136,6 +138,58 @@ def test_a_goal_the_reach_layer_allows_is_still_reached_with_the_guard_on():
     log = follow(NEAR_RIGHT_WALL, guarded=True, seconds=10.0)
     assert log['wall_force'] == {}
     assert np.linalg.norm(log['final'][:2] - NEAR_RIGHT_WALL[-1]) < 0.002
+
+
+def shove_the_elbow(guard_config: BodyGuardConfig, force_n: float, settle_s: float = 12.0,
+                    shove_s: float = 0.2, after_s: float = 2.0) -> dict:
+    """At rest near the left wall, the arm's point nearest it shoved towards it for shove_s.
+
+    What a held arm's self-motion did in E3 9 s5 (2026-12-24, replayed in-process with
+    scripts/replay_control_of_bag.py): the elbow from over 2 cm to the wall in 0.1 s, too fast
+    for a spring that acts only within 2 cm.
+    """
+    sim = ArmSim()
+    arm = ArmModel(base_xyz=BASE_XYZ)
+    walls = sim.add_cabinet(CABINET)
+    yaw = yaw_of_down_rotation(arm.pose(HOME)[1])
+    guard = BodyGuard(ArmClearance(arm, HOME, yaw, CABINET), guard_config)
+    ctl = ImpedanceController(arm, ControllerConfig(
+        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
+        gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
+                             max_planar_force_n=20.0)), guard)
+    ctl.set_plan(NEAR_THE_LEFT_BORDER, 0.0)
+    log = {'wall_force': 0.0, 'clearance': [], 'rest_m': None}
+    start, stop = int(settle_s / DT_S), int((settle_s + shove_s) / DT_S)
+    shove = np.zeros(7)
+    try:
+        for i in range(stop + int(after_s / DT_S)):
+            result = sim.sense_and_update(ctl)
+            if i == start:
+                q, _ = sim.joints()
+                arm.pose(q)
+                nearest = guard.clearance.closest_point(0.2)
+                log['rest_m'] = nearest.distance_m
+                jac = arm.point_jacobian(q, nearest.link, nearest.point)
+                shove = jac.T @ (-force_n * nearest.normal)
+            sim.step(result.command.tau + (shove if start <= i < stop else 0.0))
+            if i >= start:
+                log['clearance'].append(result.body_clearance_m)
+                log['wall_force'] = max([log['wall_force'], *sim.touching(walls).values()])
+    finally:
+        arm.close()
+        sim.close()
+    return log
+
+
+def test_the_guard_brakes_a_fast_approach_before_its_spring_acts():
+    unbraked = shove_the_elbow(BodyGuardConfig(damping_ns_m=30.0, braking_distance_m=0.0),
+                               force_n=20.0)
+    assert unbraked['rest_m'] > 0.03                 # at rest outside the spring's 2 cm...
+    assert unbraked['wall_force'] > 80.0             # ...a 4 N s shove hits the wall (366 N)
+    braked = shove_the_elbow(BodyGuardConfig(), force_n=20.0)
+    assert braked['rest_m'] > 0.03
+    assert braked['wall_force'] == 0.0               # the damper from 5 cm in stops it
+    assert min(braked['clearance']) > 0.0
 
 
 def test_a_guard_on_another_model_is_refused(model):

@@ -25,10 +25,10 @@ from std_srvs.srv import Trigger
 
 from paip_sim_bridge import messages, scenario
 from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, ROBOT_BASE_XYZ, CommandStatus
-from paip_sim_bridge.bridge_core import BridgeConfig, SimBridge
-from paip_sim_bridge.episode import EpisodeConfig
+from paip_sim_bridge.bridge_core import SimBridge
+from paip_sim_bridge.bridge_params import (bridge_config_from_params, generated_scenario,
+                                           generator_config)
 from paip_sim_bridge.lockstep import LockstepAnswers
-from paip_sim_bridge.world import CabinetGeometry
 
 WARN_THROTTLE_S = 2.0
 # Paced mode polls at 1 kHz to keep its steps on schedule. Lockstep steps from the command
@@ -153,7 +153,7 @@ class SimBridgeNode(PaipNode):
     def __init__(self, **node_kwargs) -> None:
         super().__init__('sim_bridge', **node_kwargs)
         self.p = declare_parameters(self, PARAMS)
-        self.bridge = SimBridge(self._config(), self._initial_scenario())
+        self.bridge = SimBridge(bridge_config_from_params(self.p), self._initial_scenario())
         if self.bridge.gui_unavailable:
             self.get_logger().warn('gui requested but no DISPLAY is set: running DIRECT')
         self._qos()
@@ -188,47 +188,13 @@ class SimBridgeNode(PaipNode):
 
     # ------------------------------------------------------------------ set-up
 
-    def _config(self) -> BridgeConfig:
-        """BridgeConfig from the parameters (refusing malformed vectors)."""
-        p = self.p
-        for name, n in (('robot_base_xyz', 3), ('home_joint_positions', 7),
-                        ('workspace_min_xy', 2), ('workspace_max_xy', 2)):
-            value = getattr(p, name)
-            if len(value) != n or not all(np.isfinite(value)):
-                raise ParameterError(f"parameter '{name}' refused: needs {n} finite numbers")
-        lo, hi = tuple(p.workspace_min_xy), tuple(p.workspace_max_xy)
-        return BridgeConfig(
-            gui=p.gui, physics_hz=p.physics_hz, solver_iterations=p.solver_iterations,
-            robot_base_xyz=tuple(p.robot_base_xyz),
-            home_joint_positions=tuple(p.home_joint_positions),
-            joint_damping=p.joint_damping, ee_height_m=p.ee_height_m,
-            proximity_rays=p.proximity_rays, proximity_range_m=p.proximity_range_m,
-            proximity_min_range_m=p.proximity_min_range_m, tactile_noise_n=p.tactile_noise_n,
-            noise_seed=p.seed, command_timeout_s=p.command_timeout_s,
-            cabinet=CabinetGeometry(lo, hi, interior_height_m=p.cabinet_height_m),
-            episode=EpisodeConfig(p.success_tolerance_m, p.damage_force_limit_n,
-                                  p.inoperable_displacement_m, lo, hi, p.workspace_margin_m))
-
-    def _generator(self, seed: int, object_count: int, fixed_probability: float,
-                   inoperable_probability: float, target_count: int, shapes: list[str],
-                   fill_ratio: float) -> scenario.GeneratorConfig:
-        return scenario.GeneratorConfig(
-            seed=seed, object_count=object_count, fixed_probability=fixed_probability,
-            inoperable_probability=inoperable_probability,
-            target_count=target_count, shapes=tuple(shapes), fill_ratio=fill_ratio,
-            target_placement=self.p.target_placement,
-            ee_height_m=self.p.ee_height_m, workspace_min_xy=tuple(self.p.workspace_min_xy),
-            workspace_max_xy=tuple(self.p.workspace_max_xy))
-
     def _initial_scenario(self) -> scenario.Scenario:
         """The scenario named by the parameters (a refused one ends the node with status 2)."""
         p = self.p
         try:
             if p.scenario_file:
                 return self._check_workspace(scenario.load(p.scenario_file))
-            return scenario.generate(self._generator(
-                p.seed, p.object_count, p.fixed_probability, p.inoperable_probability,
-                p.target_count, p.shapes, p.fill_ratio))
+            return generated_scenario(p)
         except scenario.ScenarioError as error:
             raise ParameterError(f'scenario refused: {error}') from None
 
@@ -430,7 +396,7 @@ class SimBridgeNode(PaipNode):
             if request.scenario_file:
                 new = self._check_workspace(scenario.load(request.scenario_file))
             else:
-                new = scenario.generate(self._generator(
+                new = scenario.generate(generator_config(self.p,
                     int(request.seed), int(request.object_count or p.object_count),
                     float(request.fixed_probability), float(request.inoperable_probability),
                     int(request.target_count or p.target_count),
