@@ -22,6 +22,7 @@ from types import SimpleNamespace
 import numpy as np
 import yaml
 from paip_bringup.recording import read_bag
+from paip_bringup.params import ParameterError, recorded_parameters
 from paip_bringup.ros_messages import stamp_seconds
 from paip_perception.tactile_estimator_node import (PARAMS, ee_state_of, perception_core,
                                                     proximity_scan_of, tactile_frame_of)
@@ -33,16 +34,11 @@ TOPICS = {'/paip/ee_odom', '/joint_states', '/paip/tactile', '/paip/proximity',
 
 def parameters(params_file: pathlib.Path, overrides: list[str]) -> SimpleNamespace:
     """The node's defaults, the episode's file over them, the overrides over that."""
-    values = {spec.name: spec.default for spec in PARAMS}
-    if params_file.exists():
-        document = yaml.safe_load(params_file.read_text()) or {}
-        values.update(document.get('tactile_estimator', {}).get('ros__parameters', {}))
-    for item in overrides:
-        name, _, text = item.partition('=')
-        if name not in values:
-            raise SystemExit(f'--set {item}: tactile_estimator has no parameter {name!r}')
-        values[name] = yaml.safe_load(text)
-    return SimpleNamespace(**values)
+    document = yaml.safe_load(params_file.read_text()) if params_file.exists() else {}
+    try:
+        return recorded_parameters(PARAMS, document, 'tactile_estimator', overrides)
+    except ParameterError as error:
+        raise SystemExit(f'--set {error}') from None
 
 
 def width_m(footprint: np.ndarray) -> float:

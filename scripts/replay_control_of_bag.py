@@ -16,27 +16,20 @@ reproduce; in-process, one parameter can be changed with the plans held fixed.
 from __future__ import annotations
 
 import argparse
-import ast
 import pathlib
-from types import SimpleNamespace
+from collections.abc import Sequence
 
 import numpy as np
 import yaml
 from rosbags.highlevel import AnyReader
 
+from paip_bringup.params import recorded_parameters
 from paip_control import impedance_controller_node
 from paip_control.controller_params import controller_from_params
 from paip_control.safety import strongest_contact
 from paip_sim_bridge import sim_bridge_node
 from paip_sim_bridge.bridge_core import SimBridge
 from paip_sim_bridge.bridge_params import bridge_config_from_params, generated_scenario
-
-
-def params_of(specs, recorded: dict, overrides: dict) -> SimpleNamespace:
-    values = {s.name: s.default for s in specs}
-    values.update({k: v for k, v in recorded.items() if k in values})
-    values.update(overrides)
-    return SimpleNamespace(**values)
 
 
 def recorded_plans(bag: pathlib.Path) -> tuple[list, np.ndarray]:
@@ -56,23 +49,13 @@ def recorded_plans(bag: pathlib.Path) -> tuple[list, np.ndarray]:
     return plans, np.array(joints)
 
 
-def parse_overrides(items: list[str]) -> dict:
-    out = {}
-    for item in items:
-        name, _, text = item.partition('=')
-        try:
-            out[name] = ast.literal_eval(text)
-        except (ValueError, SyntaxError):
-            out[name] = text
-    return out
-
-
-def replay(episode: pathlib.Path, until_s: float, overrides: dict,
+def replay(episode: pathlib.Path, until_s: float, overrides: Sequence[str] = (),
            plan_shift_s: float = 0.0) -> dict:
+    """Step the episode's cabinet and controller to until_s (or a catastrophe); the log."""
     recorded = yaml.safe_load((episode / 'params.yaml').read_text())
-    bp = params_of(sim_bridge_node.PARAMS, recorded['sim_bridge']['ros__parameters'], {})
-    cp = params_of(impedance_controller_node.PARAMS,
-                   recorded['impedance_controller']['ros__parameters'], overrides)
+    bp = recorded_parameters(sim_bridge_node.PARAMS, recorded, 'sim_bridge')
+    cp = recorded_parameters(impedance_controller_node.PARAMS, recorded,
+                             'impedance_controller', overrides)
     plans, joints = recorded_plans(episode / 'bag')
     plans = [(stamp + plan_shift_s, points) for stamp, points in plans]
     bridge = SimBridge(bridge_config_from_params(bp), generated_scenario(bp))
@@ -116,6 +99,7 @@ def replay(episode: pathlib.Path, until_s: float, overrides: dict,
 
 
 def report(log: dict) -> None:
+    """Where the replay parts from the recording and what the arm's body did."""
     t = np.asarray(log['t'])
     q = np.asarray(log['q'])
     clearance = np.asarray(log['clearance'])
@@ -140,6 +124,7 @@ def report(log: dict) -> None:
 
 
 def main() -> None:
+    """Replay one episode and print the report."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('episode', type=pathlib.Path)
     parser.add_argument('--until', type=float, default=60.0, help='sim time to stop at, s')
@@ -149,7 +134,7 @@ def main() -> None:
     parser.add_argument('--set', nargs='*', default=[], metavar='NAME=VALUE',
                         help="impedance_controller parameters to change")
     args = parser.parse_args()
-    report(replay(args.episode, args.until, parse_overrides(args.set), args.plan_shift))
+    report(replay(args.episode, args.until, args.set, args.plan_shift))
 
 
 if __name__ == '__main__':

@@ -92,3 +92,23 @@ def declare_parameters(node: Node, specs: Sequence[ParamSpec]) -> SimpleNamespac
                 f"parameter '{spec.name}' refused: {value!r} is not {spec.allowed()}.")
         values[spec.name] = value
     return SimpleNamespace(**values)
+
+
+def recorded_parameters(specs: Sequence[ParamSpec], document: dict, node_name: str,
+                        overrides: Sequence[str] = ()) -> SimpleNamespace:
+    """A node's values as an episode ran it, without a node: for offline replays of a bag.
+
+    The table's defaults, the node's section of a parameters document (an episode's
+    ``params.yaml``) over them, and ``NAME=VALUE`` overrides (YAML values) over that; an
+    override naming no parameter of the table is refused (ParameterError).
+    """
+    values = {spec.name: spec.default for spec in specs}
+    recorded = (document or {}).get(node_name, {}).get('ros__parameters', {})
+    values.update({k: v for k, v in recorded.items() if k in values})
+    import yaml   # only the offline tools need it
+    for item in overrides:
+        name, _, text = item.partition('=')
+        if name not in values:
+            raise ParameterError(f'{item}: {node_name} has no parameter {name!r}')
+        values[name] = yaml.safe_load(text)
+    return SimpleNamespace(**values)

@@ -5,7 +5,7 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from paip_bringup.params import ParameterError, ParamSpec, declare_parameters
+from paip_bringup.params import ParameterError, ParamSpec, declare_parameters, recorded_parameters
 
 SPECS = (
     ParamSpec('force_limit_n', 15.0, 'Contact force limit, N.', min=0.0, max=100.0),
@@ -60,3 +60,15 @@ def test_runtime_set_out_of_range_is_refused_and_value_kept(context):
     assert not result.successful
     assert node.get_parameter('force_limit_n').value == 15.0
     node.destroy_node()
+
+
+def test_recorded_parameters_are_the_episode_over_the_defaults_and_the_overrides_over_both():
+    document = {'impedance_controller': {'ros__parameters': {
+        'force_limit_n': 25.0, 'use_sim_time': True}}, 'other_node': {'ros__parameters': {
+            'grid_size': 7}}}
+    p = recorded_parameters(SPECS, document, 'impedance_controller', ['mode=paced'])
+    assert p.force_limit_n == 25.0 and p.grid_size == 100          # its own section only
+    assert p.mode == 'paced' and p.gui is False
+    assert not hasattr(p, 'use_sim_time')                          # not in the table
+    with pytest.raises(ParameterError, match="no parameter 'gain'"):
+        recorded_parameters(SPECS, document, 'impedance_controller', ['gain=3'])
