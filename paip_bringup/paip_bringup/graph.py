@@ -198,14 +198,22 @@ def _signal_group(process: subprocess.Popen, signum: int) -> None:
 
 
 def run_composed(nodes: Sequence[GraphNode], params_files: Sequence[pathlib.Path]) -> int:
-    """Run every node in this process on one multi-threaded executor until the episode ends."""
+    """Run every node in this process on one single-threaded executor until the episode ends.
+
+    Single-threaded because it is six times faster here: a 6-object E3 cabinet (seed 0, lockstep)
+    took 13.6 and 13.9 s of wall time for 13.4 to 13.7 s of sim time on it, and 81.9 and 89.1 s
+    on rclpy's MultiThreadedExecutor (8 threads), which also left a "publisher's context is
+    invalid" exception at exit; both missed no skin frame (2026-12-24, the 2-core machine). The
+    nodes' callbacks never block (the planners' Reach goals are coroutines, their planning runs
+    in their own worker threads), so one thread serves them all.
+    """
     import rclpy
-    from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     rclpy.init(args=['paip_graph', *ros_args(params_files)])
     instances = []
     try:
-        executor = MultiThreadedExecutor(num_threads=len(nodes) + 2)
+        executor = SingleThreadedExecutor()
         for node in nodes:
             module_name, class_name = node.node_class.split(':')
             cls = getattr(importlib.import_module(module_name), class_name)

@@ -4,8 +4,9 @@ Subscriptions only store the latest input; a timer on the node clock (so /clock 
 use_sim_time is true) wakes a worker thread that plans with planning_core and publishes
 /paip/plan, /paip/planner/stats and /paip/motion_intent. Planning therefore never blocks the
 executor: subscriptions and the Reach action keep flowing while OMPL runs. The Reach goal is a
-coroutine awaiting a future the worker completes, so a single-threaded executor suffices (one
-Python thread fewer competing for the GIL than a multi-threaded one). A tick that arrives
+coroutine awaiting a future a 50 Hz timer completes once it is judged (planner_node_base), so a
+single-threaded executor suffices (one Python thread fewer competing for the GIL than a
+multi-threaded one). A tick that arrives
 while a replan is still running is merged into the next one (the rate stat shows it); a new cost
 map wakes the worker at once, so map-to-plan latency does not wait for the next tick.
 """
@@ -16,7 +17,6 @@ import time
 import numpy as np
 from nav_msgs.msg import OccupancyGrid
 from paip_msgs.msg import ObjectArray, PlannerStats
-from rclpy.task import Future
 
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec
@@ -164,7 +164,6 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.occupied: np.ndarray | None = None   # cost map cells above 0 (push re-aiming)
         self.planned_version = (-1, -1)            # (grid_version, no-go version) planned on
         self.last_path: np.ndarray | None = None   # cell coordinates
-        self.reach: dict | None = None             # the active Reach goal, judged by the worker
         self._start(self.p.replan_rate_hz, 'planner')
 
     def _staging_config(self) -> StagingConfig | None:
@@ -192,37 +191,6 @@ class InteractivePlannerNode(PlannerNodeBase):
     def _objects_from_msg(self, msg: ObjectArray) -> list:
         return pool_from_msg(msg)
 
-    # --- Reach action: the coroutine waits on a future the worker completes --------------
-    async def _execute_reach(self, handle):
-        """Register the goal and wait (without holding an executor thread) for the worker.
-
-        The worker judges the goal after every replan (``_update_reach``): feedback, success
-        within the tolerance, abort when unreachable / timed out / preempted, cancel.
-        """
-        target = np.array([handle.request.target.point.x, handle.request.target.point.y])
-        done = Future()
-        with self.lock:
-            self.task_target = target
-            self.reach = {'handle': handle, 'target': target, 'done': done,
-                          'tolerance': self._reach_tolerance(handle),
-                          'start': self.get_clock().now()}
-        return await done
-
-    def _update_reach(self) -> None:
-        """Worker side of the Reach action: judge the active goal once."""
-        with self.lock:
-            reach = self.reach
-        if reach is None:
-            return
-        result = self._judge_reach(reach['handle'], reach['target'], reach['tolerance'],
-                                   reach['start'])
-        if result is None:
-            return
-        with self.lock:
-            if self.reach is reach:
-                self.reach = None
-        reach['done'].set_result(result)
-
     # --- planning (worker thread) --------------------------------------------------------
     def _work(self, woke: bool) -> None:
         """Replan on a tick (or a new map) once map, end effector and goal are known."""
@@ -246,7 +214,6 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self.planner.set_map(self._planning_grid(grid, intent))
                 self.planned_version = version
             self._replan(intent, ee, task, grid_stamp, now_s, t0)
-        self._update_reach()
 
     def _intent(self, ee: np.ndarray, task: np.ndarray, objects, now_s: float,
                 occupied: np.ndarray | None) -> Intent:

@@ -23,6 +23,7 @@ from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from paip_bringup.paip_node import PaipNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
 
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.ros_messages import occupancy_grid_msg, path_msg
@@ -86,6 +87,7 @@ class PlannerNodeBase(PaipNode):
     """
 
     WORKER_POLL_S = 0.1     # the worker also wakes this often without a tick
+    REACH_JUDGE_HZ = 20.0   # a Reach goal is judged at least this often (sim time)
     WAKE_ON_GOAL = False    # a new /paip/goal wakes the worker at once (slow replan rates)
     JOIN_TIMEOUT_S = 2.0
 
@@ -99,6 +101,7 @@ class PlannerNodeBase(PaipNode):
         self.lock = threading.Lock()
         self.wake = threading.Event()
         self.stop = threading.Event()
+        self.reach: dict | None = None   # the active Reach goal, judged by the worker
         self.grid_stamp = None
         self.grid_version = 0
         self.ee_xy: np.ndarray | None = None
@@ -146,7 +149,7 @@ class PlannerNodeBase(PaipNode):
         self.arm_reach_pub.publish(occupancy_grid_msg(
             values, self.frame.origin, self.frame.resolution_m, self.get_clock().now().to_msg()))
 
-    def _start(self, rate_hz: float, worker_name: str, action_group=None) -> None:
+    def _start(self, rate_hz: float, worker_name: str) -> None:
         """Create the subscriptions, publishers, Reach server and timer; start the worker."""
         self.create_subscription(OccupancyGrid, '/paip/cost_map', self._on_cost_map, LATCHED)
         self.create_subscription(Odometry, '/paip/ee_odom', self._on_odom, 10)
@@ -159,9 +162,9 @@ class PlannerNodeBase(PaipNode):
             self._publish_arm_reach()
         self.action = ActionServer(self, Reach, '/paip/reach', self._execute_reach,
                                    goal_callback=self._on_reach_goal,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
-                                   callback_group=action_group)
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT)
         self.create_timer(1.0 / rate_hz, self.wake.set)
+        self.create_timer(1.0 / max(rate_hz, self.REACH_JUDGE_HZ), self._update_reach)
         self.worker = threading.Thread(target=self._worker, name=worker_name, daemon=True)
         self.worker.start()
 
@@ -230,8 +233,40 @@ class PlannerNodeBase(PaipNode):
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _execute_reach(self, handle):
-        raise NotImplementedError
+    async def _execute_reach(self, handle):
+        """Register the goal and wait (without holding an executor thread) for the worker.
+
+        A timer judges the goal at the replan rate, at least REACH_JUDGE_HZ, however long the
+        worker takes over a replan (``_update_reach``): feedback, success within the tolerance,
+        abort when unreachable / timed out / preempted, cancel. A coroutine, not a loop in a
+        reentrant callback: every node of the composed graph then runs on one single-threaded
+        executor (graph.run_composed).
+        """
+        target = np.array([handle.request.target.point.x, handle.request.target.point.y])
+        done = Future()
+        with self.lock:
+            self.task_target = target
+            self.last_intent = None
+            self.reach = {'handle': handle, 'target': target, 'done': done,
+                          'tolerance': self._reach_tolerance(handle),
+                          'start': self.get_clock().now()}
+        self.wake.set()   # plan for the new goal at once, not at the next tick
+        return await done
+
+    def _update_reach(self) -> None:
+        """Timer side of the Reach action: judge the active goal once."""
+        with self.lock:
+            reach = self.reach
+        if reach is None:
+            return
+        result = self._judge_reach(reach['handle'], reach['target'], reach['tolerance'],
+                                   reach['start'])
+        if result is None:
+            return
+        with self.lock:
+            if self.reach is reach:
+                self.reach = None
+        reach['done'].set_result(result)
 
     def _reach_tolerance(self, handle) -> float:
         return handle.request.tolerance_m or self.p.goal_tolerance_m

@@ -12,9 +12,9 @@ Parameter ``method`` picks the planner:
   perceived scene (simulation_planner.py); expensive, so it replans at ``sim.replan_rate_hz``.
 
 The ROS layer is interactive_planner's (paip_planner.planner_node_base): subscriptions store the
-latest input, a node-clock timer (sim time) wakes a worker thread that plans and publishes; here
-the Reach action polls in a reentrant group, so neither a long rollout nor the action loop
-blocks the inputs, and a goal is judged every 50 ms however slowly the planner replans. A goal
+latest input, a node-clock timer (sim time) wakes a worker thread that plans and publishes, and
+another judges the Reach goal (a coroutine) every 50 ms however slowly the planner replans, so
+a long rollout blocks neither the inputs nor the judgement. A goal
 inside an object (either method; both judge it on the operational cost map, the simulation
 one also on the pool's footprints) is UNREACHABLE for a baseline and aborts Reach; so does
 failing to plan for ``give_up_after_s`` of sim time in a row (0: never).
@@ -25,10 +25,7 @@ import time
 
 import numpy as np
 from nav_msgs.msg import OccupancyGrid
-from paip_msgs.action import Reach
 from paip_msgs.msg import MotionIntent, ObjectArray, PlannerStats
-from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import MultiThreadedExecutor
 
 from paip_bringup.baselines.apf import ApfConfig, ApfPlanner, obstacle_mask
 from paip_bringup.baselines.rollout import PerceivedObject, RolloutConfig
@@ -164,7 +161,7 @@ class BaselinePlannerNode(PlannerNodeBase):
         self._planned_task: np.ndarray | None = None
         rate = self.v['apf.replan_rate_hz'] if self.method == 'model' else self.v[
             'sim.replan_rate_hz']
-        self._start(rate, 'baseline', action_group=ReentrantCallbackGroup())
+        self._start(rate, 'baseline')
         self.get_logger().info(f'baseline planner: method {self.method}, {rate:g} Hz')
 
     # --- configuration -------------------------------------------------------------------
@@ -216,32 +213,6 @@ class BaselinePlannerNode(PlannerNodeBase):
             self._warn(f'{len(msg.objects) - len(objects)} pool object(s) with non-finite data '
                        'ignored')
         return objects
-
-    # --- Reach action (reentrant group): judged here every 50 ms ---------------------------
-    def _execute_reach(self, handle):
-        target = np.array([handle.request.target.point.x, handle.request.target.point.y])
-        tolerance = self._reach_tolerance(handle)
-        with self.lock:
-            self.task_target = target
-            self.last_intent = None
-        self.wake.set()
-        start = self.get_clock().now()
-        while self.context.ok() and not self.stop.is_set():
-            result = self._judge_reach(handle, target, tolerance, start)
-            if result is not None:
-                return result
-            self.stop.wait(0.05)
-        with self.lock:
-            ee = self.ee_xy
-        result = Reach.Result(final_distance_m=float(np.linalg.norm(ee - target))
-                              if ee is not None else float('inf'))
-        result.reason = 'planner shutting down'
-        if self.context.ok():
-            try:
-                handle.abort()
-            except Exception:  # noqa: BLE001 - the context went away under us at shutdown
-                pass
-        return result
 
     # --- planning (worker thread) --------------------------------------------------------
     def _work(self, woke: bool) -> None:
@@ -373,8 +344,7 @@ class BaselinePlannerNode(PlannerNodeBase):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run paip_bringup baseline_planner``."""
-    return run_node(BaselinePlannerNode, args,
-                    executor_factory=lambda: MultiThreadedExecutor(num_threads=2))
+    return run_node(BaselinePlannerNode, args)
 
 
 if __name__ == '__main__':
