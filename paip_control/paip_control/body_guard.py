@@ -17,6 +17,13 @@ effector's impedance harder than the skin's force limit would let a push. The cl
 uses the controller's own model client (one closest-points query per cabinet box, a few
 hundred microseconds), so no simulator state is read: on a real arm the same code runs on the
 measured q and the known cabinet.
+
+A damper ``damping_ns_m * closing speed`` adds to the spring, and from ``braking_distance_m``
+(5 cm) in it acts alone, before the spring does: a held arm's self-motion can snap the elbow
+from beyond the spring's 2 cm to the wall in 0.1 s (E3 9 s5, replayed in-process), and no 15 N
+spring stops 6 to 25 kg at 0.3 m/s within 1 cm. One-sided (it never pulls the body back) and
+zero at rest, so the rest postures the reach layer allows and slow presses by a wall keep
+what they had.
 """
 from __future__ import annotations
 
