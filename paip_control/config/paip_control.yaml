@@ -67,7 +67,6 @@
     # true: across the guard's band the task's planar force clamp falls with the clearance, to 0
     # at body_yield_distance_m (a held push bent the elbow into the left wall in E3 9 s5)
     body_press_scaling: true
-    body_press_distance_m: 0.02   # m: where that fade starts (the guard's spring's reach)
     # Loop.
     trigger: joint_state
     control_rate_hz: 240.0

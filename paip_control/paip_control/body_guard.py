@@ -67,20 +67,14 @@ class BodyGuard:
         """The arm model the clearance is measured with."""
         return self.clearance.model
 
-    def repulsion(self, q: np.ndarray, qd: np.ndarray,
-                  watch_distance_m: float = 0.0) -> BodyRepulsion:
-        """The torque at (q, qd); the model must have been set to q (``model.state`` does).
-
-        ``nearest`` is reported out to the larger of the activation distance and
-        ``watch_distance_m`` (the controller fades its push from further out than the guard
-        pushes back); beyond the activation distance the torque is zero.
-        """
+    def repulsion(self, q: np.ndarray, qd: np.ndarray) -> BodyRepulsion:
+        """The torque at (q, qd); the model must have been set to q (``model.state`` does)."""
         cfg = self.config
         zero = np.zeros(self.model.dof)
         if cfg.activation_distance_m <= 0.0:
             return BodyRepulsion(zero, 0.0, None)
         reach_m = max(cfg.activation_distance_m, cfg.braking_distance_m)
-        nearest = self.clearance.closest_point(max(reach_m, watch_distance_m))
+        nearest = self.clearance.closest_point(reach_m)
         if nearest is None or nearest.link < 0 or nearest.distance_m >= reach_m:
             return BodyRepulsion(zero, 0.0, nearest)   # the base (-1) is fixed: nothing to do
         jac = self.model.point_jacobian(q, nearest.link, nearest.point)

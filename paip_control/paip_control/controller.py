@@ -55,7 +55,6 @@ class ControllerConfig:
     end_press_limit_m: float = 0.05
     body_yield_distance_m: float = 0.01   # ImpedanceController._body_yields (0: never)
     body_press_scaling: bool = True       # ImpedanceController._planar_force_limit_n
-    body_press_distance_m: float = 0.02   # where that fade starts (the guard's 2 cm)
     gains: ImpedanceGains = field(default_factory=ImpedanceGains)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
 
@@ -318,16 +317,12 @@ class ImpedanceController:
         nearest = None if repulsion is None else repulsion.nearest
         if not self.config.body_press_scaling or nearest is None or nearest.link < 0:
             return None
-        band_hi = self._press_watch_m()
+        band_hi = self.guard.config.activation_distance_m
         band_lo = min(self.config.body_yield_distance_m, band_hi)
         if band_hi <= band_lo or nearest.distance_m >= band_hi:
             return None
         share = (nearest.distance_m - band_lo) / (band_hi - band_lo)
         return self.config.gains.max_planar_force_n * float(np.clip(share, 0.0, 1.0))
-
-    def _press_watch_m(self) -> float:
-        """How far out the push starts to fade (0: body_press_scaling off), m."""
-        return self.config.body_press_distance_m if self.config.body_press_scaling else 0.0
 
     def _runaway_check(self, qd: np.ndarray) -> str | None:
         """Why not to command (a joint far faster than any tracking needs), or None.
@@ -394,8 +389,7 @@ class ImpedanceController:
                 and now_s - self._contact_time_s > self.config.tactile_timeout_s):
             contact = NO_CONTACT
         action = self.supervisor.step(contact, dt)
-        repulsion = (self.guard.repulsion(q, qd, self._press_watch_m())
-                     if self.guard is not None else None)
+        repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
         yield_clearance_m = self._body_yields(repulsion)
         reason = self._hold_reason(now_s, at_end=False)
         lead_m = float(np.linalg.norm(self.follower.position - arm.x[:2]))

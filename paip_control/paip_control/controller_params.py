@@ -71,7 +71,6 @@ def controller_from_params(p) -> ImpedanceController:
             end_press_rate_m_s=p.end_press_rate_m_s, end_press_limit_m=p.end_press_limit_m,
             body_yield_distance_m=p.body_yield_distance_m,
             body_press_scaling=p.body_press_scaling,
-            body_press_distance_m=p.body_press_distance_m,
             gains=gains_from_params(p, model.dof),
             safety=safety)
         return ImpedanceController(model, config, body_guard_from_params(p, model, q_home))

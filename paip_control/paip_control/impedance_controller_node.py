@@ -132,9 +132,6 @@ PARAMS = [
               'body_yield_distance_m) the task\'s planar force clamp falls linearly to zero '
               'with the body\'s clearance to the cabinet, so a held push cannot bend the elbow '
               'into a wall (false: the full clamp up to the yield).'),
-    ParamSpec('body_press_distance_m', 0.02,
-              'With body_press_scaling, the body\'s clearance where the planar force clamp '
-              'starts to fall (to zero at body_yield_distance_m), m.', 0.0, 0.2),
     ParamSpec('tactile_timeout_s', 0.5,
               'Tactile data older than this (sim time): hold, force unknown. 0: not required.',
               0.0, 3600.0),
