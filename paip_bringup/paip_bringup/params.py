@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Any
 
+import yaml
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import (
     InvalidParameterTypeException,
@@ -105,7 +106,6 @@ def recorded_parameters(specs: Sequence[ParamSpec], document: dict, node_name: s
     values = {spec.name: spec.default for spec in specs}
     recorded = (document or {}).get(node_name, {}).get('ros__parameters', {})
     values.update({k: v for k, v in recorded.items() if k in values})
-    import yaml   # only the offline tools need it
     for item in overrides:
         name, _, text = item.partition('=')
         if name not in values:
