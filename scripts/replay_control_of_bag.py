@@ -29,7 +29,7 @@ from paip_control.controller_params import controller_from_params
 from paip_control.safety import strongest_contact
 from paip_sim_bridge import sim_bridge_node
 from paip_sim_bridge.bridge_core import SimBridge
-from paip_sim_bridge.bridge_params import bridge_config_from_params, generated_scenario
+from paip_sim_bridge.bridge_params import bridge_config_from_params, scenario_from_params
 
 
 def recorded_plans(bag: pathlib.Path) -> tuple[list, np.ndarray]:
@@ -58,7 +58,7 @@ def replay(episode: pathlib.Path, until_s: float, overrides: Sequence[str] = (),
                              'impedance_controller', overrides)
     plans, joints = recorded_plans(episode / 'bag')
     plans = [(stamp + plan_shift_s, points) for stamp, points in plans]
-    bridge = SimBridge(bridge_config_from_params(bp), generated_scenario(bp))
+    bridge = SimBridge(bridge_config_from_params(bp), scenario_from_params(bp))
     controller = controller_from_params(cp)
     tact_every = max(1, int(round(bp.physics_hz / bp.tactile_rate_hz)))
     log = {'t': [], 'clearance': [], 'q': [], 'force': [], 'yield': [], 'reason': [],
@@ -107,14 +107,17 @@ def report(log: dict) -> None:
     rec_q = np.array([np.interp(t, rec[:, 0], rec[:, 1 + j]) for j in range(q.shape[1])]).T
     apart = np.flatnonzero(np.max(np.abs(rec_q - q), axis=1) > 0.05)
     episode = log['episode']
+    step_s = t[1] - t[0] if len(t) > 1 else 1.0 / 240.0
     print(f'replayed {t[-1]:.2f} s; catastrophic {episode.catastrophic} '
           f'{list(episode.events)}; strongest contact now: {log["strongest"]}')
     print('parts from the recording (a joint 0.05 rad off) at',
           'never' if len(apart) == 0 else f'{t[apart[0]]:.2f} s')
     print(f'body clearance: min {1e3 * clearance.min():.1f} mm, in the 2 cm band '
-          f'{np.sum(clearance < 0.02) / 240:.2f} s, yielding {np.sum(log["yield"]) / 240:.2f} s')
+          f'{np.sum(clearance < 0.02) * step_s:.2f} s, yielding '
+          f'{np.sum(log["yield"]) * step_s:.2f} s')
     scale = np.asarray(log['damping_scale'])
-    print(f'damping scale: min {scale.min():.2f}, below 1 for {np.sum(scale < 1.0) / 240:.2f} s')
+    print(f'damping scale: min {scale.min():.2f}, below 1 for '
+          f'{np.sum(scale < 1.0) * step_s:.2f} s')
     for start in np.arange(0.0, t[-1], 5.0):
         sel = (t >= start) & (t < start + 5.0)
         swing = np.ptp(q[sel, 0]) if np.any(sel) else 0.0

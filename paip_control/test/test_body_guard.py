@@ -52,6 +52,17 @@ def test_point_jacobian_matches_finite_differences(model):
     assert np.all(jac[:, link + 1:] == 0.0)   # joints beyond the link do not move it
 
 
+def loop_controller(arm: ArmModel, guard: BodyGuard | None,
+                    yield_m: float = ControllerConfig.body_yield_distance_m,
+                    scaling: bool = ControllerConfig.body_press_scaling) -> ImpedanceController:
+    """The loop's controller (its 20 N planar clamp and 25 N contact limit) on arm."""
+    return ImpedanceController(arm, ControllerConfig(
+        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
+        body_yield_distance_m=yield_m, body_press_scaling=scaling,
+        gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
+                             max_planar_force_n=20.0)), guard)
+
+
 def follow(path: np.ndarray, guarded: bool, seconds: float,
            yield_m: float = ControllerConfig.body_yield_distance_m,
            scaling: bool = ControllerConfig.body_press_scaling) -> dict:
@@ -67,11 +78,7 @@ def follow(path: np.ndarray, guarded: bool, seconds: float,
     if guarded:
         yaw = yaw_of_down_rotation(arm.pose(HOME)[1])
         guard = BodyGuard(ArmClearance(arm, HOME, yaw, CABINET), BodyGuardConfig())
-    ctl = ImpedanceController(arm, ControllerConfig(
-        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
-        body_yield_distance_m=yield_m, body_press_scaling=scaling,
-        gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
-                             max_planar_force_n=20.0)), guard)
+    ctl = loop_controller(arm, guard, yield_m, scaling)
     ctl.set_plan(path, 0.0)
     log = {'wall_force': {}, 'guard_force': [], 'clearance': [], 'reasons': set(),
            'yield_cycles': 0}
@@ -153,10 +160,7 @@ def shove_the_elbow(guard_config: BodyGuardConfig, force_n: float, settle_s: flo
     walls = sim.add_cabinet(CABINET)
     yaw = yaw_of_down_rotation(arm.pose(HOME)[1])
     guard = BodyGuard(ArmClearance(arm, HOME, yaw, CABINET), guard_config)
-    ctl = ImpedanceController(arm, ControllerConfig(
-        q_home=HOME, plan_timeout_s=0.0, safety=SafetyConfig(force_limit_n=25.0),
-        gains=ImpedanceGains(stiffness_n_m=np.array([300.0, 300.0, 600.0]),
-                             max_planar_force_n=20.0)), guard)
+    ctl = loop_controller(arm, guard)
     ctl.set_plan(NEAR_THE_LEFT_BORDER, 0.0)
     log = {'wall_force': 0.0, 'clearance': [], 'rest_m': None}
     start, stop = int(settle_s / DT_S), int((settle_s + shove_s) / DT_S)

@@ -101,7 +101,7 @@ class PlannerNodeBase(PaipNode):
         self.lock = threading.Lock()
         self.wake = threading.Event()
         self.stop = threading.Event()
-        self.reach: dict | None = None   # the active Reach goal, judged by the worker
+        self.reach: dict | None = None   # the active Reach goal, judged by a timer
         self.grid_stamp = None
         self.grid_version = 0
         self.ee_xy: np.ndarray | None = None
@@ -234,7 +234,7 @@ class PlannerNodeBase(PaipNode):
         return GoalResponse.ACCEPT
 
     async def _execute_reach(self, handle):
-        """Register the goal and wait (without holding an executor thread) for the worker.
+        """Register the goal and wait (without holding an executor thread) for its verdict.
 
         A timer judges the goal at the replan rate, at least REACH_JUDGE_HZ, however long the
         worker takes over a replan (``_update_reach``): feedback, success within the tolerance,

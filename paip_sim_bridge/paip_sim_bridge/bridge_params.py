@@ -49,8 +49,10 @@ def generator_config(p, seed: int, object_count: int, fixed_probability: float,
         workspace_max_xy=tuple(p.workspace_max_xy))
 
 
-def generated_scenario(p) -> scenario.Scenario:
-    """The cabinet the parameters' own seed and counts generate (no scenario_file)."""
+def scenario_from_params(p) -> scenario.Scenario:
+    """The cabinet the parameters name: their scenario_file, else their seed and counts."""
+    if p.scenario_file:
+        return scenario.load(p.scenario_file)
     return scenario.generate(generator_config(
         p, p.seed, p.object_count, p.fixed_probability, p.inoperable_probability,
         p.target_count, p.shapes, p.fill_ratio))

@@ -26,8 +26,8 @@ from std_srvs.srv import Trigger
 from paip_sim_bridge import messages, scenario
 from paip_sim_bridge.arm import HOME_JOINT_POSITIONS, ROBOT_BASE_XYZ, CommandStatus
 from paip_sim_bridge.bridge_core import SimBridge
-from paip_sim_bridge.bridge_params import (bridge_config_from_params, generated_scenario,
-                                           generator_config)
+from paip_sim_bridge.bridge_params import (bridge_config_from_params, generator_config,
+                                           scenario_from_params)
 from paip_sim_bridge.lockstep import LockstepAnswers
 
 WARN_THROTTLE_S = 2.0
@@ -192,9 +192,8 @@ class SimBridgeNode(PaipNode):
         """The scenario named by the parameters (a refused one ends the node with status 2)."""
         p = self.p
         try:
-            if p.scenario_file:
-                return self._check_workspace(scenario.load(p.scenario_file))
-            return generated_scenario(p)
+            named = scenario_from_params(p)
+            return self._check_workspace(named) if p.scenario_file else named
         except scenario.ScenarioError as error:
             raise ParameterError(f'scenario refused: {error}') from None
 
