@@ -18,6 +18,7 @@
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>paip_bringup</exec_depend>
+  <exec_depend>paip_perception</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

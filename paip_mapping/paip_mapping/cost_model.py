@@ -24,6 +24,7 @@ import numpy as np
 from paip_bringup.stamp_guard import StampGuard  # noqa: F401 - part of this module's API
 from paip_mapping import cost_values as cv
 from paip_mapping.map_generator import polygon_mask
+from paip_perception import operability
 
 UNMODELLED_STATE = 0  # paip_msgs/InteractionObject.UNMODELLED
 
@@ -91,13 +92,23 @@ class CostMapResult:
 
 
 def object_cell_cost(obj: PoolObject, settings: CostModelSettings) -> int:
-    """The cell value of one pool object: 100 inoperable, prior if unmodelled, else 1 + 98 D."""
+    """The cell value of one pool object: 100 inoperable, prior if unmodelled, else 1 + 98 D.
+
+    The pool's verdict rules, not theta read alone: an operable object whose young estimate
+    has passed a limit keeps a D below 1, each component's share capped at 1
+    (paip_perception.operability). Why: perception calls an estimate at its limit inoperable
+    only once min_samples pairs or its confidence bound back it, and the map had turned such
+    an object into 100 on its own (E3 objects_13 seed 7: a box touched at 2.3 N, below its
+    4.8 N of friction, gave k 643 N/m from 7 pairs; the pool kept it operable, the map made
+    the target's cell inoperable, and the planner gave the task up as UNREACHABLE at 12 s).
+    """
     if not obj.operable:
         return cv.INOPERABLE
     theta = np.asarray(obj.theta, dtype=float)
     if obj.state == UNMODELLED_STATE or theta.shape != (3,) or not np.all(np.isfinite(theta)):
         return cv.cost_from_d(settings.unmodelled_prior_d)
-    return cv.cost_from_d(cv.operational_cost(theta, np.asarray(settings.theta_max)))
+    return cv.cost_from_d(
+        operability.operational_cost(theta, np.asarray(settings.theta_max), operable=True))
 
 
 def footprint_mask(obj: PoolObject, geometry: GridGeometry) -> np.ndarray:

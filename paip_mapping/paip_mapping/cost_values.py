@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from paip_perception import operability
+
 FREE = 0
 OPERABLE_MIN = 1
 OPERABLE_MAX = 99
@@ -22,16 +24,16 @@ THETA_MAX = (400.0, 400.0, 20.0)  # [k N/m, c N s/m, f N]: the arm's interaction
 
 
 def operational_cost(theta: np.ndarray, theta_max: np.ndarray | None = None) -> float:
-    """D of eq. 5: the mean of theta / theta_max, clipped to [0, 1].
+    """D of eq. 5 from theta alone: 1 when any component is at or beyond its limit.
 
-    1 when any component is at or beyond its limit (inoperable). Negative estimates (noise)
-    count as 0.
+    The rule is paip_perception.operability's, the one every package shares; the cost map
+    itself goes by the pool's verdict (cost_model.object_cell_cost), which this reading of
+    theta alone can contradict while an estimate is young.
     """
     theta = np.asarray(theta, dtype=float)
     theta_max = np.asarray(THETA_MAX if theta_max is None else theta_max, dtype=float)
-    if np.any(theta >= theta_max):
-        return 1.0
-    return float(np.clip(np.mean(np.clip(theta, 0.0, None) / theta_max), 0.0, 1.0))
+    return operability.operational_cost(theta, theta_max,
+                                        not operability.reaches_limit(theta, theta_max))
 
 
 def cost_from_d(d: float) -> int:

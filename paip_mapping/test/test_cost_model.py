@@ -9,7 +9,7 @@ from paip_mapping.cost_model import (CostModelSettings, GridGeometry, PoolObject
                                      build_cost_map)
 
 GEOMETRY = GridGeometry(0.30, 0.05, 0.0055, 100, 100)
-MODELLED, UNMODELLED = 2, 0
+MODELLED, ESTIMATING, UNMODELLED = 2, 1, 0
 
 
 @pytest.mark.parametrize('d, value', [
@@ -77,13 +77,29 @@ def test_inoperable_and_unmodelled_objects():
     observed, predicted = blank()
     fixed = box(1, (10, 20), (10, 20), operable=False)
     unknown = box(2, (50, 60), (10, 20), state=UNMODELLED)
-    at_limit = box(3, (70, 80), (10, 20), theta=(10.0, 10.0, 20.0))
+    at_limit = box(3, (70, 80), (10, 20), theta=(10.0, 10.0, 20.0), operable=False)
     settings = CostModelSettings(unmodelled_prior_d=0.25)
     cost = build_cost_map(observed, predicted, [fixed, unknown, at_limit], GEOMETRY,
                           settings).cost
     assert np.all(cost[10:20, 10:20] == cv.INOPERABLE)
     assert np.all(cost[10:20, 50:60] == cv.cost_from_d(0.25))
     assert np.all(cost[10:20, 70:80] == cv.INOPERABLE)
+
+
+def test_a_young_estimate_past_a_limit_stays_operable_while_the_pool_says_so():
+    """The pool's verdict rules (E3 objects_13 seed 7: k 643 N/m from 7 pairs, still operable).
+
+    The map had made such an object 100 on its own, and the planner gave the task up as
+    UNREACHABLE with the target inside it; once perception proves it inoperable, it is 100.
+    """
+    observed, predicted = blank()
+    young = box(1, (10, 20), (10, 20), theta=(643.0, 0.0, 4.1), state=ESTIMATING)
+    proven = box(2, (50, 60), (10, 20), theta=(643.0, 0.0, 4.1), state=ESTIMATING,
+                 operable=False)
+    cost = build_cost_map(observed, predicted, [young, proven], GEOMETRY).cost
+    assert np.all(cost[10:20, 10:20] == cv.cost_from_d((1.0 + 0.0 + 4.1 / 20.0) / 3.0))
+    assert np.all(cost[10:20, 10:20] < cv.INOPERABLE)
+    assert np.all(cost[10:20, 50:60] == cv.INOPERABLE)
 
 
 def test_predicted_occupancy_far_from_every_object_is_an_unmodelled_object():
