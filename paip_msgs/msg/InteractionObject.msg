@@ -15,7 +15,10 @@ float64[3] theta             # [k N/m, c N s/m, f N]
 float64[9] covariance        # 3x3 row-major covariance P of theta
 float64 trace                # Tr(P)
 uint32 sample_count          # interaction pairs used for theta
-bool operable                # false when any component of theta reaches theta_max (or the object is fixed)
+bool operable                # false when any component of theta reaches theta_max (or the object is fixed);
+                             # pool: once perception has proven it (a stall, or an estimate at the
+                             # limit backed by min_samples pairs or its confidence bound); the cost
+                             # map goes by this verdict
 bool fixed                   # ground truth only: attached to the world; always false in the pool
 float64 operational_cost     # D = mean(theta / theta_max) in [0, 1), 1 when inoperable (paper eq. 5)
 geometry_msgs/Vector3 displacement  # pool: where the skin has seen this object pushed since it
