@@ -23,6 +23,7 @@
     blocked_force_n: 21.0
     blocked_samples: 240
     confidence_z: 2.0
+    bound_min_samples: 15
     reuse_angle_deg: 30.0
     onset_skip_samples: 2
     velocity_source: 'contact'

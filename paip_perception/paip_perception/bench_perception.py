@@ -241,6 +241,9 @@ def main(argv: list[str] | None = None) -> int:
                     ' contact normal (default %(default)s)')
     ap.add_argument('--stall-force-n', type=float, default=EstimatorConfig.stall_force_n,
                     help='stall bound constant, N (default %(default)s)')
+    ap.add_argument('--bound-min-samples', type=int, default=EstimatorConfig.bound_min_samples,
+                    help='pairs the lower bound needs to prove a limit (1: no floor; default '
+                    '%(default)s)')
     args = ap.parse_args(argv)
     from tqdm import tqdm
 
@@ -251,7 +254,8 @@ def main(argv: list[str] | None = None) -> int:
     plan = PushPlan()
     workspace = Workspace()
     est_cfg = EstimatorConfig(force_noise_std_n=max(args.force_noise_n, 0.05),
-                              trace_conf=args.trace_conf, stall_force_n=args.stall_force_n)
+                              trace_conf=args.trace_conf, stall_force_n=args.stall_force_n,
+                              bound_min_samples=args.bound_min_samples)
     core = PerceptionCore(workspace, estimator_config=est_cfg,
                           interaction_config=InteractionConfig(direction_mode=args.direction_mode))
     sim = SimBridge(BridgeConfig(tactile_noise_n=args.force_noise_n, noise_seed=args.seed),

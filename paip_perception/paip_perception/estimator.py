@@ -81,6 +81,7 @@ class EstimatorConfig:
     confidence_z: float = 2.0
     blocked_force_n: float = 21.0
     blocked_samples: int = 240
+    bound_min_samples: int = 15
 
 
 class ThetaEstimator:
@@ -140,19 +141,28 @@ class ThetaEstimator:
         """Stalled against the capability bound, or the estimate at its limit.
 
         The estimate counts once min_samples pairs back it (the first pairs of a push swing
-        widely), or at once when even its lower confidence bound reaches the limit. Why not
-        wait for convergence: an object that needs more than the arm may give is exactly the
-        one that cannot be pushed long enough to converge, and taking it for operable is the
-        costly mistake (the planner pushes it); in the benchmark, waiting for convergence
-        missed a cylinder with f = 22 N estimated at 22.4 N.
+        widely), or earlier when even its lower confidence bound reaches the limit, with at
+        least bound_min_samples pairs. Why not wait for convergence: an object that needs more
+        than the arm may give is exactly the one that cannot be pushed long enough to
+        converge, and taking it for operable is the costly mistake (the planner pushes it); in
+        the benchmark, waiting for convergence missed a cylinder with f = 22 N estimated at
+        22.4 N. Why a floor under the bound: its sigma comes from residuals floored by the
+        skin's noise, and a handful of pairs that fit the model well say nothing of what the
+        model leaves out (E3 objects_13 seed 7: 8 pairs at 4 to 8 N over 6.5 mm gave a box of
+        k 59 N/m k 615 N/m, the bound over 400, with the arm far below its 20 N). The stall and
+        blocked tests, which need no estimate, still prove a fixed object at once.
         """
         if self.stalled:
             return True
         if not reaches_limit(self.theta, self.theta_max):
             return False
+        if self.samples >= self.config.min_samples:
+            return True
+        if self.samples < self.config.bound_min_samples:
+            return False
         std = np.sqrt(np.clip(np.diag(self.covariance), 0.0, None))
         lower = self.theta - self.config.confidence_z * std
-        return self.samples >= self.config.min_samples or bool(np.any(lower >= self.theta_max))
+        return bool(np.any(lower >= self.theta_max))
 
     @property
     def modelled(self) -> bool:

@@ -77,6 +77,9 @@ PARAMS = [
               '120 Hz); 0: off.', 0, 100000),
     ParamSpec('confidence_z', 2.0, 'z of the lower bound that proves a limit before converging.',
               0.0, 10.0),
+    ParamSpec('bound_min_samples', 15,
+              'Interaction pairs the lower bound needs before it may prove a limit (below: '
+              'only min_samples, the stall and the blocked test do).', 1, 100000),
     ParamSpec('reuse_angle_deg', 30.0, 'A re-touch within this angle keeps the dx reference.',
               0.0, 180.0),
     ParamSpec('onset_skip_samples', 2, 'Pairs dropped after each contact onset (impact).',
@@ -303,7 +306,7 @@ def perception_core(p) -> tuple[Workspace, PerceptionCore]:
                         p.gate_warmup_samples, p.max_consecutive_rejections, p.trace_conf,
                         p.min_samples, p.stall_force_n, p.stall_samples,
                         p.stall_max_displacement_m, p.confidence_z, p.blocked_force_n,
-                        p.blocked_samples),
+                        p.blocked_samples, p.bound_min_samples),
         InteractionConfig(p.reuse_angle_deg, p.onset_skip_samples,
                           velocity_source=p.velocity_source,
                           direction_mode=p.direction_mode, block_samples=p.block_samples,

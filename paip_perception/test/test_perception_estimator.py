@@ -161,3 +161,24 @@ def test_pairs_of_a_retreat_are_not_used():
     assert [est.update(*p) for p in retreat] == ['unloading'] * 2
     assert est.samples == 3 and est.unloading == 2
     assert not est.inoperable and est.cost() < 1.0
+
+
+# The eight pairs the loop gave a box of theta [59, 40, 4.8] (E3 objects_13 seed 7, recorded
+# 2026-12-24): (dx m, dx_dot m/s, force N), two touches by links 5 and 6.
+FEW_STEEP_PAIRS = [(0.00019, 0.00403, 4.100), (0.00061, 0.00801, 4.373), (0.00127, 0.00701, 4.199),
+                   (0.00190, 0.00865, 4.649), (0.00275, 0.01592, 5.115), (0.00402, 0.02198, 5.446),
+                   (0.00569, 0.01850, 6.835), (0.00652, 0.00783, 7.776)]
+
+
+def test_a_handful_of_pairs_does_not_prove_a_limit_by_the_bound():
+    """Those pairs fit k near 615 N/m with the lower bound over k_max: proven inoperable.
+
+    With bound_min_samples of them required, the estimate stays operable (its cost below 1)
+    until more pairs back it; without the floor (1) the old verdict returns.
+    """
+    floored, unfloored = ThetaEstimator(), ThetaEstimator(EstimatorConfig(bound_min_samples=1))
+    for pair in FEW_STEEP_PAIRS:
+        assert floored.update(*pair) == 'used' and unfloored.update(*pair) == 'used'
+    assert floored.theta[0] > floored.theta_max[0]
+    assert not floored.inoperable and floored.cost() < 1.0
+    assert unfloored.inoperable and unfloored.cost() == 1.0
