@@ -6,6 +6,7 @@ clear line and exit status 2 instead of a stack trace.
 """
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Callable, Sequence
 
@@ -22,6 +23,12 @@ EXIT_BAD_PARAMETER = 2
 def run_node(make_node: Callable[[], Node], args: Sequence[str] | None = None,
              executor_factory: Callable[[], Executor] = SingleThreadedExecutor) -> int:
     """Initialise rclpy, build and spin the node until shutdown, clean up; return the exit code."""
+    # Ctrl-C ends the node as SIGTERM does: rclpy's handler shuts the context down and spin
+    # ends with ExternalShutdownException. Python's own SIGINT handler, which rclpy's chains
+    # to, would also raise KeyboardInterrupt wherever the interpreter stood; once that was
+    # inside rclpy's Task.__init__, and the half-built Task printed an AttributeError traceback
+    # at exit (test_harness::test_paip_run_starts_an_installed_node, CI of 2026-12-24).
+    signal.signal(signal.SIGINT, lambda *_: None)
     try:
         rclpy.init(args=list(args) if args is not None else sys.argv)
     except RCLError as error:  # e.g. an unreadable --params-file: say so, no stack trace
