@@ -149,8 +149,8 @@ class ThetaEstimator:
         22.4 N. Why a floor under the bound: its sigma comes from residuals floored by the
         skin's noise, and a handful of pairs that fit the model well say nothing of what the
         model leaves out (E3 objects_13 seed 7: 8 pairs at 4 to 8 N over 6.5 mm gave a box of
-        k 59 N/m k 615 N/m, the bound over 400, with the arm far below its 20 N). The stall and
-        blocked tests, which need no estimate, still prove a fixed object at once.
+        k 59 N/m an estimate of 615 N/m, the bound over 400, with the arm far below its 20 N).
+        The stall and blocked tests, which need no estimate, still prove a fixed object at once.
         """
         if self.stalled:
             return True
