@@ -15,7 +15,13 @@ time clears the target: a push from the entrance side (the directions of
 ``PushGeometry.directions`` from sideways to straight back, none towards the entrance, which
 would need the arm behind the object), the walls and the other objects where they stand, and
 the arm assumed able to reach the object's far side (so it is a bound). Where none does, at
-least two objects have to move together, or one has to be pulled. With results
+least two objects have to move together, or one has to be pulled. It then says the same with
+the arm's reach: the push must also start from a staging point the arm can stand at (the
+interactive planner's arm reach layer, built from the graph's parameters; the point where the
+planner's jam recovery would stage it, ``push_direction.choose_push``). A cabinet that clears
+only with the arm's reach ignored needs a push from where this arm's body would meet the
+cabinet (E3 10 s6 and 13 s6: the box at the back-left clears pushed to the right, from a wrist
+standing by the left wall). With results
 (``episodes.jsonl`` of ``paip experiment``), it counts successes per class, which is how the
 README's E3 analysis was made.
 Why: the loop's failures concentrate in one geometric class, and a user comparing planners
@@ -27,13 +33,17 @@ import argparse
 import pathlib
 import sys
 from collections import defaultdict
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from paip_bringup.compare import episode_lines
 from paip_bringup.experiments import conditions
+from paip_control.arm_params import arm_clearance_from_params, workspace_from_params
+from paip_planner.grid_geometry import arm_reach_floor
 from paip_planner.polygons import polyline_polygon_distance
-from paip_planner.push_direction import PushGeometry, clear_shift, room_along
+from paip_planner.push_direction import PushGeometry, clear_shift, rear_extent, room_along
 from paip_sim_bridge.scenario import (DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS,
                                       GeneratorConfig, Scenario, generate)
 
@@ -67,16 +77,69 @@ def target_class(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: floa
     return worst
 
 
-def single_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float) -> bool:
+@dataclass(frozen=True)
+class ArmReach:
+    """Where the wrist can stand: the interactive planner's arm reach layer, built offline."""
+
+    forbidden: np.ndarray     # bool, rows = y: the arm's body would come too near the cabinet
+    origin: np.ndarray        # world xy of the grid's corner, m
+    resolution_m: float
+
+    @classmethod
+    def from_params(cls, p) -> ArmReach:
+        """The layer the planner with these values computes at start-up (about a second)."""
+        lo, hi = workspace_from_params(p)
+        n = int(p.grid_size)
+        resolution_m = float((hi - lo)[0] / n)
+        clearance = arm_clearance_from_params(p, lo, resolution_m, (n, n))
+        return cls(arm_reach_floor(clearance, p.arm_clearance_m) >= 1.0, lo, resolution_m)
+
+    def allows(self, xy: np.ndarray) -> bool:
+        """Whether the wrist may stand at xy (world, m): in the map and not forbidden."""
+        col, row = (int(v) for v in np.floor((np.asarray(xy) - self.origin) / self.resolution_m))
+        rows, cols = self.forbidden.shape
+        return 0 <= row < rows and 0 <= col < cols and not self.forbidden[row, col]
+
+
+def planner_values(params_file: pathlib.Path | None = None):
+    """The interactive planner's values in a graph run with this file (default: installed)."""
+    from paip_bringup.graph import PAIP_PLANNER, default_params_file, effective_params
+    from paip_bringup.params import recorded_parameters
+    from paip_planner.interactive_planner_node import PARAMS   # the node's table, its defaults
+    document = effective_params((PAIP_PLANNER,), params_file or default_params_file(), {})
+    return recorded_parameters(PARAMS, document, PAIP_PLANNER.name)
+
+
+def push_clears(footprint: np.ndarray, direction: np.ndarray, others: list[np.ndarray],
+                target_xy: np.ndarray, wrist_radius_m: float, geometry: PushGeometry,
+                staging_ok: Callable[[np.ndarray], bool] | None = None) -> bool:
+    """Whether pushing this object alone along direction clears the target.
+
+    Room for the push it needs, and, with ``staging_ok``, a start the wrist can stand at: behind
+    the object's rear face through its centre, where jam recovery would stage it.
+    """
+    need = clear_shift(footprint, direction, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
+    if room_along(footprint, direction, others, geometry, MAX_PUSH_M) < need:
+        return False
+    through = footprint.mean(axis=0)
+    staging = through - direction * (rear_extent(footprint, through, direction)
+                                     + geometry.clearance_m)
+    return staging_ok is None or staging_ok(staging)
+
+
+def single_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float,
+                        staging_ok: Callable[[np.ndarray], bool] | None = None) -> bool:
     """Whether every object near the target clears it pushed alone from the entrance side.
 
     Each object in its own best direction, the others where they stand (module doc).
+    ``staging_ok(xy)``: whether the wrist can stand where that push starts (ArmReach.allows);
+    None: anywhere.
     """
     for geometry, footprint, others in near_target(scenario, target_xy, wrist_radius_m):
         angles = np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions)
         directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-        if not any(room_along(footprint, d, others, geometry, MAX_PUSH_M)
-                   >= clear_shift(footprint, d, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
+        if not any(push_clears(footprint, d, others, target_xy, wrist_radius_m, geometry,
+                               staging_ok)
                    for d in directions[directions @ BACK > -1e-9]):   # sideways to back
             return False
     return True
@@ -99,12 +162,18 @@ def load_outcomes(paths: list[pathlib.Path], planner: str) -> dict[tuple[str, in
 
 def report(experiment: str, seeds: range, wrist_radius_m: float,
            outcomes: dict[tuple[str, int], list[bool]],
-           target_placement: str = DEFAULT_TARGET_PLACEMENT) -> str:
-    """Markdown: one row per cabinet outside 'back'/'free' or with a failure, then totals."""
-    rows = ['| cabinet | class | one object at a time clears | episodes (success) |',
-            '|---|---|---|---|']
+           target_placement: str = DEFAULT_TARGET_PLACEMENT,
+           reach: ArmReach | None = None) -> str:
+    """Markdown: one row per cabinet outside 'back'/'free' or with a failure, then totals.
+
+    With ``reach``, a second verdict: one push at a time clears, each started where the arm
+    can stand.
+    """
+    rows = ['| cabinet | class | one object at a time clears | ... from where the arm reaches '
+            '| episodes (success) |', '|---|---|---|---|---|']
     totals: dict[str, list[int]] = {c: [0, 0, 0] for c in CLASSES}   # cabinets, episodes, wins
-    blocked = [0, 0, 0]     # cabinets no single push clears: cabinets, episodes, wins
+    blocked = {'no single push clears': [0, 0, 0],       # cabinets, episodes, wins
+               'no single push the arm can start clears': [0, 0, 0]}
     for condition in conditions(experiment, target_placement):
         if 'scenario_file' in condition.scenario:
             continue
@@ -116,25 +185,33 @@ def report(experiment: str, seeds: range, wrist_radius_m: float,
             total[0] += 1
             total[1] += len(runs)
             total[2] += sum(runs)
-            if found in ('wall', 'neighbour') or not all(runs):
-                single = 'yes'
-                if found in ('wall', 'neighbour'):
-                    single = 'yes' if all(single_pushes_clear(
-                        scenario, np.asarray(t[:2], dtype=float), wrist_radius_m)
-                        for t in scenario.targets) else 'no'
-                if single == 'no':
-                    blocked[0] += 1
-                    blocked[1] += len(runs)
-                    blocked[2] += sum(runs)
-                shown = ', '.join('yes' if r else 'no' for r in runs) or '-'
-                rows.append(f'| {condition.name} seed {seed} | {found} | {single} | {shown} |')
+            if found not in ('wall', 'neighbour') and all(runs):
+                continue
+            verdicts = ['yes', 'yes']
+            if found in ('wall', 'neighbour'):
+                judges = (None, None if reach is None else reach.allows)
+                verdicts = ['yes' if all(single_pushes_clear(
+                    scenario, np.asarray(t[:2], dtype=float), wrist_radius_m, judge)
+                    for t in scenario.targets) else 'no' for judge in judges]
+            if reach is None:
+                verdicts[1] = '-'
+            for verdict, count in zip(verdicts, blocked.values()):
+                if verdict == 'no':
+                    count[0] += 1
+                    count[1] += len(runs)
+                    count[2] += sum(runs)
+            shown = ', '.join('yes' if r else 'no' for r in runs) or '-'
+            rows.append(f'| {condition.name} seed {seed} | {found} | {verdicts[0]} | '
+                        f'{verdicts[1]} | {shown} |')
     rows += ['', '| class | cabinets | episodes | success |', '|---|---|---|---|']
     for name, (cabinets, episodes, wins) in totals.items():
         rate = f'{wins}/{episodes}' if episodes else '-'
         rows.append(f'| {name} | {cabinets} | {episodes} | {rate} |')
-    rate = f'{blocked[2]}/{blocked[1]}' if blocked[1] else '-'
-    rows.append(f'| no single push clears (of wall, neighbour) | {blocked[0]} | {blocked[1]} '
-                f'| {rate} |')
+    for name, (cabinets, episodes, wins) in blocked.items():
+        if reach is None and 'arm' in name:
+            continue
+        rate = f'{wins}/{episodes}' if episodes else '-'
+        rows.append(f'| {name} (of wall, neighbour) | {cabinets} | {episodes} | {rate} |')
     return '\n'.join(rows) + '\n'
 
 
@@ -152,6 +229,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--target-placement', choices=TARGET_PLACEMENTS,
                         default=DEFAULT_TARGET_PLACEMENT,
                         help='as given to paip experiment (the cabinets are generated again)')
+    parser.add_argument('--params-file', type=pathlib.Path, default=None,
+                        help="graph parameters whose planner's arm reach layer judges the "
+                             'staging points (default: the installed paip_bringup.yaml)')
+    parser.add_argument('--no-arm-reach', action='store_true',
+                        help="skip the verdict with the arm's reach (no PyBullet)")
     parser.add_argument('results', nargs='*', type=pathlib.Path,
                         help='episodes.jsonl files or folders of paip experiment')
     args = parser.parse_intermixed_args(argv)   # results may follow the options
@@ -159,11 +241,13 @@ def main(argv: list[str] | None = None) -> int:
         parser.error('--episodes must be >= 1 and --wrist-radius-m in (0, 0.5)')
     try:
         outcomes = load_outcomes(args.results, args.planner)
+        reach = None if args.no_arm_reach else ArmReach.from_params(
+            planner_values(args.params_file))
     except (OSError, ValueError) as error:
         print(f'paip target-clearance: {error}', file=sys.stderr)
         return 2
     sys.stdout.write(report(args.experiment, range(args.seed, args.seed + args.episodes),
-                            args.wrist_radius_m, outcomes, args.target_placement))
+                            args.wrist_radius_m, outcomes, args.target_placement, reach))
     return 0
 
 

@@ -4,7 +4,8 @@ import json
 import numpy as np
 
 from paip_bringup.experiments import conditions
-from paip_bringup.target_clearance import cabinet_class, main, single_pushes_clear, target_class
+from paip_bringup.target_clearance import (ArmReach, cabinet_class, main, single_pushes_clear,
+                                           target_class)
 from paip_sim_bridge.scenario import GeneratorConfig, ObjectSpec, Scenario, generate
 
 WRIST_M = 0.055
@@ -43,6 +44,24 @@ def test_a_wall_box_with_room_beside_it_clears_sideways_and_not_between_two_boxe
     assert not single_pushes_clear(boxed, target, WRIST_M)
 
 
+def forbidden_left_of(x_m: float) -> ArmReach:
+    """A reach layer forbidding the wrist left of x_m (the arm's body on the left wall)."""
+    lo, resolution_m = np.array([0.30, 0.05]), 0.005
+    columns = lo[0] + (np.arange(110) + 0.5) * resolution_m
+    return ArmReach(np.tile(columns < x_m, (110, 1)), lo, resolution_m)
+
+
+def test_a_push_whose_start_the_arm_cannot_reach_does_not_count():
+    # the box against the back wall with a neighbour tight on its left: only a push to the
+    # right clears the target, started by a wrist at x 0.45, 6 cm left of the box
+    target = np.array([0.55, 0.53])
+    cabinet = Scenario(objects=[box(1, 0.55, 0.54), box(2, 0.465, 0.54)],
+                       targets=[[0.55, 0.53, 0.1]])
+    assert single_pushes_clear(cabinet, target, WRIST_M)
+    assert single_pushes_clear(cabinet, target, WRIST_M, forbidden_left_of(0.40).allows)
+    assert not single_pushes_clear(cabinet, target, WRIST_M, forbidden_left_of(0.47).allows)
+
+
 def test_the_worst_target_and_free_targets():
     cabinet = Scenario(objects=[box(1, 0.55, 0.54)],
                        targets=[[0.40, 0.20, 0.1], [0.55, 0.53, 0.1]])
@@ -57,6 +76,7 @@ def test_the_command_counts_successes_per_class(tmp_path, capsys):
     assert main(['e3', '--seed', '0', '--episodes', '1', str(results)]) == 0
     out = capsys.readouterr().out
     assert '| objects_6 seed 0 |' in out              # the failed episode is listed
+    assert 'no single push the arm can start clears' in out   # the arm's reach judged too
     counts = [line.split('|') for line in out.splitlines() if line.startswith('| ')
               and line.split('|')[1].strip() in ('wall', 'neighbour', 'back', 'free')]
     assert sum(int(c[2]) for c in counts) == 10       # one cabinet per E3 count, 6 to 15

@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 from paip_bringup.params import ParameterError, ParamSpec
+from paip_control.impedance import yaw_of_down_rotation
 from paip_control.kinematics import ArmModel
-from paip_control.reachability import cabinet_boxes
+from paip_control.reachability import ArmClearance, cabinet_boxes, clearance_on_cells
 
 HOME = [1.5708, 1.9279, 0.0, -2.0014, 0.0, -0.7877, 0.0]
 
@@ -78,3 +79,22 @@ def arm_model_from_params(p) -> tuple[ArmModel, np.ndarray]:
         model.close()
         raise
     return model, q_home
+
+
+def arm_clearance_from_params(p, workspace_lo: np.ndarray, resolution_m: float,
+                              cells: tuple[int, int]) -> np.ndarray:
+    """The arm's clearance to the cabinet at each cell centre, m (clearance_on_cells).
+
+    ``p``: a planner's values (ARM_MODEL_PARAMS, the cabinet's, ``ee_height_m`` and
+    ``arm_clearance_sample_m``). One function for the planners' arm reach layer and for offline
+    tools that judge where the wrist can stand (``paip target-clearance``), so both see the
+    same arm.
+    """
+    model, q_home = arm_model_from_params(p)
+    try:
+        arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
+                           cabinet_boxes_from_params(p), tilt_rad=p.tool_tilt_rad)
+        return clearance_on_cells(arm, workspace_lo, resolution_m, cells, p.ee_height_m,
+                                  p.arm_clearance_sample_m)
+    finally:
+        model.close()

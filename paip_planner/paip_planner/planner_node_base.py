@@ -28,10 +28,8 @@ from rclpy.task import Future
 from paip_bringup.params import ParamSpec, declare_parameters
 from paip_bringup.ros_messages import occupancy_grid_msg, path_msg
 from paip_control.arm_params import (ARM_MODEL_PARAMS, CABINET_HEIGHT, WORKSPACE_MAX,
-                                     WORKSPACE_MIN, arm_model_from_params,
-                                     cabinet_boxes_from_params, workspace_from_params)
-from paip_control.impedance import yaw_of_down_rotation
-from paip_control.reachability import ArmClearance, clearance_on_cells
+                                     WORKSPACE_MIN, arm_clearance_from_params,
+                                     workspace_from_params)
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import MOTION, UNREACHABLE, Intent
 from paip_planner.ros_convert import GridFrame, finite, occupancy_to_cost
@@ -121,16 +119,9 @@ class PlannerNodeBase(PaipNode):
         Every planner applies it to each cost map, so PaiP and the baselines are kept off the
         walls alike, and the map they plan on is the one the arm can use.
         """
-        model, q_home = arm_model_from_params(self.p)
-        try:
-            arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
-                               cabinet_boxes_from_params(self.p), tilt_rad=self.p.tool_tilt_rad)
-            n = self.p.grid_size
-            clearance = clearance_on_cells(arm, self.workspace_lo, self.frame.resolution_m,
-                                           (n, n), self.p.ee_height_m,
-                                           self.p.arm_clearance_sample_m)
-        finally:
-            model.close()
+        n = self.p.grid_size
+        clearance = arm_clearance_from_params(self.p, self.workspace_lo,
+                                              self.frame.resolution_m, (n, n))
         floor = gg.arm_reach_floor(clearance, self.p.arm_clearance_m)
         self.get_logger().info(
             f'arm reach layer: {int(floor.sum())} of {floor.size} cells forbidden (the arm '
