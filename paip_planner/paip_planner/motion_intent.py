@@ -180,7 +180,7 @@ class MotionIntention:
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
         self._push_recovery = False   # the push under way is a jam recovery's
-        self._push_decided: set[tuple[int, str]] = set()
+        self._push_decided: set[tuple[int, str, bool]] = set()   # (id, purpose, settled)
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
         self.jam_note = ''   # why the last recover_jam found no push (for the node's log)
         self._host_notes: dict[int, str] = {}   # why an inoperable host was not pushed again
@@ -361,15 +361,23 @@ class MotionIntention:
         is at the staging point. 'clear': the object stands within the wrist's radius of the
         task target; it is pushed until the wrist fits at the target (push_end), then
         ``intent``. One choice per object and purpose, made when the object first needs
-        pushing; each phase ends within staging_tolerance_m or after staging_timeout_s.
+        pushing, and one more once the object is settled (perceived) if no push of it is under
+        way: the first choice of a clearing push is often made before the skin has touched the
+        object, on a sliver of its front face, where the pool shows room the object itself
+        fills (E3 objects_10 seed 6, 2026-12-24: a 'clear' choice at 1.8 s kept the push
+        straight back; at 13.8 s, perceived and 9 cm deep, the same chooser went round to push
+        it left with 10 cm of room, and straight back it jammed on the back wall 2 cm short).
+        Each phase ends within staging_tolerance_m or after staging_timeout_s.
         """
         cfg = self.staging
         if cfg is None or ctx.staging_ok is None or ctx.ee_xy is None:
             return intent
-        key = (obj.id, purpose)
+        key = (obj.id, purpose, self.settled(obj))
         if key not in self._push_decided:
             self._push_decided.add(key)
-            if cfg.proactive and obj.operable:
+            under_way = (self._push is not None and self._push.object_id == obj.id
+                         and self._push_purpose == purpose)
+            if cfg.proactive and obj.operable and not under_way:
                 self._decide_push(obj, purpose, ctx, task_target)
         push = self._push
         if push is None or push.object_id != obj.id or self._push_purpose != purpose:
@@ -443,7 +451,7 @@ class MotionIntention:
             if not obj.operable and not held_by_friction_only(obj, cfg.theta_max):
                 continue
             self._jam_recovered.add(obj.id)
-            self._push_decided.add((obj.id, 'clear'))
+            self._push_decided.update({(obj.id, 'clear', False), (obj.id, 'clear', True)})
             if self._decide_push(obj, 'clear', ctx, task_target, blocked_direction):
                 return self._push
             tried.append(f'object {obj.id}: {self.push_refusals.describe()}')
@@ -489,7 +497,7 @@ class MotionIntention:
                 self._host_notes[obj.id] = note
                 return None
             self._jam_recovered.add(obj.id)
-            self._push_decided.add((obj.id, 'clear'))
+            self._push_decided.update({(obj.id, 'clear', False), (obj.id, 'clear', True)})
             self._host_notes[obj.id] = 'pushed another way once, the target still inside'
             if not self._decide_push(obj, 'clear', ctx, task_target,
                                      unit(task_target - ctx.ee_xy)):

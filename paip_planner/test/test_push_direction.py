@@ -153,6 +153,23 @@ def test_box_jammed_just_behind_a_free_target_is_cleared_first():
     assert not plain.staging and np.array_equal(plain.target, target)
 
 
+def test_a_clearing_push_chosen_on_a_sliver_is_chosen_again_once_the_object_is_perceived():
+    # first sensed as its front face, 1 cm deep: straight back has 10 cm of room, enough
+    mi = staging_intention()
+    target, ee = np.array([0.55, 0.53]), np.array([0.55, 0.30])
+    sliver = np.array([[0.51, 0.49], [0.59, 0.49], [0.59, 0.50], [0.51, 0.50]])
+    seen = PoolObject(3, UNMODELLED, np.array([0.55, 0.495]), sliver)
+    first = mi.update(target, np.zeros((0, 2)), [seen], ee, 0.0, always)
+    assert first.mode == MOTION and not first.staging
+    # perceived: 10 cm deep, against the back wall: straight back jams, so it goes round
+    perceived = PoolObject(3, 2, np.array([0.55, 0.54]),
+                           np.array([[0.51, 0.49], [0.59, 0.49], [0.59, 0.59], [0.51, 0.59]]),
+                           trace=0.1)
+    again = mi.update(target, np.array([ee, target]), [perceived], ee, 1.0, always)
+    assert again.mode == MOTION and again.staging and again.object_id == 3
+    assert abs(again.target[0] - 0.55) > 0.08     # beside the box, to push it along the wall
+
+
 def test_without_staging_config_pushes_go_the_natural_way():
     mi = MotionIntention(t_conf=0.5)
     jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
