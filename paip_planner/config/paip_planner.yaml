@@ -38,7 +38,9 @@
     # push re-aiming (push_direction.py): when the way the arm comes leaves the pushed object
     # no room (a wall, a neighbour), go round it to a staging point and push along the
     # direction with room. Off: E3 seeds 0-5 gave 52 of 60 with it as without it, and the
-    # episodes where it acted took 13 to 30 s longer (README, docs/results/e3_push_staging)
+    # episodes where it acted took 13 to 30 s longer (README, docs/results/e3_push_staging);
+    # seeds 0-11 on 2026-12-24: 108 of 120 with it, 114 without
+    # (docs/results/e3_push_staging_seeds0-5_f337827)
     push_staging: false
     # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
     # or the target's host found inoperable under the push, go round that object once and push

@@ -96,7 +96,8 @@ PARAMS = (
     ParamSpec('push_staging', False,
               'Re-aim a push that has no room the way the arm comes: go round the object and '
               'push it along a direction with room (push_direction.py). Off: measured no gain '
-              'in E3 (52 of 60 either way) and 13 to 30 s longer episodes where it acted.'),
+              'in E3 (52 of 60 either way) and 13 to 30 s longer episodes where it acted; '
+              'again on 2026-12-24, 108 of 120 against 114 (seeds 0 to 11).'),
     ParamSpec('jam_recovery', False,
               'When the arm is held beside the task target (no progress for '
               'progress_time_allowance_s) or the object holding the target is found inoperable '
