@@ -451,7 +451,7 @@ class MotionIntention:
             if not obj.operable and not held_by_friction_only(obj, cfg.theta_max):
                 continue
             self._jam_recovered.add(obj.id)
-            self._push_decided.update({(obj.id, 'clear', False), (obj.id, 'clear', True)})
+            self._end_proactive_clearing(obj.id)
             if self._decide_push(obj, 'clear', ctx, task_target, blocked_direction):
                 return self._push
             tried.append(f'object {obj.id}: {self.push_refusals.describe()}')
@@ -459,6 +459,10 @@ class MotionIntention:
                          f'cone; {"; ".join(tried)}' if tried else
                          'no object near both the target and the arm left to push')
         return None
+
+    def _end_proactive_clearing(self, object_id: int) -> None:
+        """No more proactive clearing choices for this object: a jam recovery's push rules it."""
+        self._push_decided.update({(object_id, 'clear', False), (object_id, 'clear', True)})
 
     def _holds_arm(self, obj: PoolObject, ee_xy: np.ndarray) -> bool:
         """Whether obj may be what holds the arm: its footprint near the wrist.
@@ -497,7 +501,7 @@ class MotionIntention:
                 self._host_notes[obj.id] = note
                 return None
             self._jam_recovered.add(obj.id)
-            self._push_decided.update({(obj.id, 'clear', False), (obj.id, 'clear', True)})
+            self._end_proactive_clearing(obj.id)
             self._host_notes[obj.id] = 'pushed another way once, the target still inside'
             if not self._decide_push(obj, 'clear', ctx, task_target,
                                      unit(task_target - ctx.ee_xy)):
