@@ -42,6 +42,9 @@
     # seeds 0-11 on 2026-12-24: 108 of 120 with it, 114 without
     # (docs/results/e3_push_staging_seeds0-5_f337827)
     push_staging: false
+    # push re-aiming for the task target's host objects only (within wrist_radius_m of it):
+    # their clearing push, which their perception push becomes (MotionIntention._perceiving)
+    host_push_staging: false
     # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
     # or the target's host found inoperable under the push, go round that object once and push
     # it at least 60 degrees away from the jammed way, straight through the task target and

@@ -98,6 +98,11 @@ PARAMS = (
               'push it along a direction with room (push_direction.py). Off: measured no gain '
               'in E3 (52 of 60 either way) and 13 to 30 s longer episodes where it acted; '
               'again on 2026-12-24, 108 of 120 against 114 (seeds 0 to 11).'),
+    ParamSpec('host_push_staging', False,
+              'push_staging for the task target\'s host objects alone (those within '
+              'wrist_radius_m of it): their clearing push is re-aimed, and their perception '
+              'push becomes that clearing push, so that perceiving them does not carry them '
+              'onto the back wall first. Implied by push_staging.'),
     ParamSpec('jam_recovery', False,
               'When the arm is held beside the task target (no progress for '
               'progress_time_allowance_s) or the object holding the target is found inoperable '
@@ -168,7 +173,7 @@ class InteractivePlannerNode(PlannerNodeBase):
         self._start(self.p.replan_rate_hz, 'planner')
 
     def _staging_config(self) -> StagingConfig | None:
-        if not (self.p.push_staging or self.p.jam_recovery):
+        if not (self.p.push_staging or self.p.host_push_staging or self.p.jam_recovery):
             return None
         try:
             return StagingConfig.from_params(self.p, self.workspace_lo, self.workspace_hi)

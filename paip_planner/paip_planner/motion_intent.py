@@ -95,6 +95,7 @@ class StagingConfig:
     staging_timeout_s: float = 8.0
     max_push_m: float = 0.15          # longest push considered
     proactive: bool = True            # re-aim before pushing (push_staging), not only jams
+    proactive_host: bool = False      # ...only the pushes of the task target's host objects
     jam_recovery: bool = True         # re-aim the push of an object that jammed (recover_jam)
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
@@ -113,7 +114,10 @@ class StagingConfig:
                                 np.asarray(workspace_hi, dtype=float),
                                 clearance_m=p.push_clearance_m)
         return cls(geometry, p.perception_push_m, p.wrist_radius_m, p.staging_tolerance_m,
-                   p.staging_timeout_s, proactive=p.push_staging, jam_recovery=p.jam_recovery,
+                   p.staging_timeout_s, proactive=p.push_staging,
+                   # episodes recorded before host_push_staging existed ran without it
+                   proactive_host=getattr(p, 'host_push_staging', False),
+                   jam_recovery=p.jam_recovery,
                    theta_max=tuple(float(v) for v in p.theta_max))
 
 
@@ -244,10 +248,10 @@ class MotionIntention:
         if focus is not None and not self.settled(focus):
             self._end_perception_at_limits(focus, now_s, ee_xy)
         if focus is not None and not self.settled(focus):
-            return self._through_staging(
+            return self._perceiving(
                 Intent(PERCEPTION, focus.centroid.copy(), focus.id,
                        f'perceiving object {focus.id} (Tr(P) = {focus.trace:.3g})'),
-                focus, 'perceive', staged)
+                focus, staged, task_target)
         self.focus_id = None
         candidates = [obj for obj in objects
                       if not self.settled(obj) and len(path) > 0 and self.on_path(obj, path)]
@@ -257,10 +261,10 @@ class MotionIntention:
             self.focus_id = chosen.id
             self._focus_since_s, self._focus_start = now_s, chosen.displacement.copy()
             self._traces.clear()
-            return self._through_staging(
+            return self._perceiving(
                 Intent(PERCEPTION, chosen.centroid.copy(), chosen.id,
                        f'unmodelled object {chosen.id} lies on the path'),
-                chosen, 'perceive', staged)
+                chosen, staged, task_target)
         inside = [obj for obj in objects if point_in_polygon(task_target, obj.footprint)]
         plain = (Intent(MOTION, task_target, 0,
                         f'task target inside operable object {inside[0].id}: push it')
@@ -270,6 +274,26 @@ class MotionIntention:
             if intent.staging:
                 return intent
         return plain
+
+    def _perceiving(self, intent: Intent, obj: PoolObject, ctx: StagingContext,
+                    task_target: np.ndarray) -> Intent:
+        """The perception push of obj; of the task target's host, its clearing push if re-aimed.
+
+        Why: an object within the wrist's radius of the task target has to be pushed clear of
+        it anyway, and its perception push, heading for its centroid from the entrance side,
+        carries it towards the back wall until it is modelled (E3 objects_6 seed 16,
+        2026-12-24: a box holding the target perceived for 9 s and carried 8 cm back, onto the
+        wall, before its clearing push was chosen; then the push along the wall no longer met
+        it, and the arm stopped 2.7 cm short). The estimator learns theta from any push, so a
+        clearing push re-aimed to the side perceives the object as well; once it ends the
+        perception push goes on from where it left the arm (the re-aimed way, on the object's
+        far side from the staging point).
+        """
+        if any(o.id == obj.id for o in self.near_target(task_target, ctx.objects)):
+            clearing = self._through_staging(intent, obj, 'clear', ctx, task_target)
+            if clearing.staging:
+                return clearing
+        return self._through_staging(intent, obj, 'perceive', ctx)
 
     def _end_perception_at_limits(self, focus: PoolObject, now_s: float | None,
                                   ee_xy: np.ndarray | None = None) -> None:
@@ -377,7 +401,7 @@ class MotionIntention:
             self._push_decided.add(key)
             under_way = (self._push is not None and self._push.object_id == obj.id
                          and self._push_purpose == purpose)
-            if cfg.proactive and obj.operable and not under_way:
+            if self._may_reaim(purpose) and obj.operable and not under_way:
                 self._decide_push(obj, purpose, ctx, task_target)
         push = self._push
         if push is None or push.object_id != obj.id or self._push_purpose != purpose:
@@ -401,6 +425,10 @@ class MotionIntention:
                       f'{push.room_m * 100:.1f} cm of room there, '
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
                       staging=True, avoid=push.footprint)
+
+    def _may_reaim(self, purpose: str) -> bool:
+        """Whether a push of this purpose is re-aimed before it starts (not after a jam)."""
+        return self.staging.proactive or (self.staging.proactive_host and purpose == 'clear')
 
     def _push_intent(self, intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
         """The push leg; a jam recovery's keeps to its line (``push_line_from``).

@@ -87,12 +87,17 @@ def staging_intention() -> MotionIntention:
                            staging=StagingConfig(GEOMETRY, staging_timeout_s=8.0))
 
 
+# a task target the wrist reaches beside the jammed box of the perception tests (its host's
+# perception push is its clearing push: test_the_target_host_is_perceived_by_its_clearing_push)
+ELSEWHERE = np.array([0.70, 0.45])
+
+
 def test_perception_of_a_jammed_object_goes_round_it_first():
     mi = staging_intention()
     jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
     path = np.array([[0.55, 0.10], [0.55, 0.58]])
     ee = np.array([0.55, 0.40])
-    first = mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 0.0, always)
+    first = mi.update(ELSEWHERE, path, [jammed], ee, 0.0, always)
     assert first.mode == PERCEPTION and first.object_id == 7 and first.staging
     assert np.array_equal(first.avoid, jammed.footprint)
     # beside the box (a push along the wall), not in front of it
@@ -100,11 +105,11 @@ def test_perception_of_a_jammed_object_goes_round_it_first():
     # the planner's failure to reach the staging point is no proof against the task target
     assert mi.planner_verdict(first, 'no path: not connected', 0.1).staging
     # at the staging point the push itself: aimed at the object from there
-    at_staging = mi.update(np.array([0.55, 0.58]), path, [jammed], first.target, 2.0, always)
+    at_staging = mi.update(ELSEWHERE, path, [jammed], first.target, 2.0, always)
     assert at_staging.mode == PERCEPTION and not at_staging.staging
     assert np.allclose(at_staging.target, jammed.centroid) and at_staging.avoid is None
     # the choice is made once per object: no second staging after the push began
-    again = mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 3.0, always)
+    again = mi.update(ELSEWHERE, path, [jammed], ee, 3.0, always)
     assert not again.staging
 
 
@@ -113,9 +118,9 @@ def test_staging_times_out_into_the_natural_push():
     jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
     path = np.array([[0.55, 0.10], [0.55, 0.58]])
     ee = np.array([0.55, 0.40])
-    assert mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 0.0, always).staging
-    assert mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 7.9, always).staging
-    late = mi.update(np.array([0.55, 0.58]), path, [jammed], ee, 8.1, always)
+    assert mi.update(ELSEWHERE, path, [jammed], ee, 0.0, always).staging
+    assert mi.update(ELSEWHERE, path, [jammed], ee, 7.9, always).staging
+    late = mi.update(ELSEWHERE, path, [jammed], ee, 8.1, always)
     assert not late.staging and np.allclose(late.target, jammed.centroid)
 
 
@@ -168,6 +173,50 @@ def test_a_clearing_push_chosen_on_a_sliver_is_chosen_again_once_the_object_is_p
     again = mi.update(target, np.array([ee, target]), [perceived], ee, 1.0, always)
     assert again.mode == MOTION and again.staging and again.object_id == 3
     assert abs(again.target[0] - 0.55) > 0.08     # beside the box, to push it along the wall
+
+
+def host_only_intention() -> MotionIntention:
+    return MotionIntention(t_conf=0.5, perception_timeout_s=30.0,
+                           staging=StagingConfig(GEOMETRY, proactive=False, proactive_host=True,
+                                                 jam_recovery=False))
+
+
+def test_the_target_host_is_perceived_by_its_clearing_push_sideways():
+    # an unmodelled box holding the target, 2 cm off the back wall: perceiving it straight
+    # back would carry it onto the wall; its first push is the clearing push along the wall
+    mi = host_only_intention()
+    target, ee = np.array([0.55, 0.55]), np.array([0.55, 0.40])
+    path = np.array([ee, target])
+    host = PoolObject(3, UNMODELLED, target.copy(), box(0.55, 0.55))
+    first = mi.update(target, path, [host], ee, 0.0, always)
+    assert first.mode == PERCEPTION and first.object_id == 3 and first.staging
+    assert abs(first.target[0] - 0.55) > 0.08 and first.target[1] > 0.50   # beside the box
+    # from the staging point, the push clears the target for the wrist
+    pushing = mi.update(target, path, [host], first.target, 1.0, always)
+    assert pushing.staging and pushing.avoid is None
+    direction = np.sign(0.55 - first.target[0])
+    assert abs(pushing.target[0] + 0.055 * direction - 0.55) >= 0.055
+    # the push done, still unmodelled: perceived on from where the arm stands, the same way
+    done = mi.update(target, path, [host], pushing.target, 2.0, always)
+    assert done.mode == PERCEPTION and not done.staging
+    assert np.allclose(done.target, host.centroid)
+
+
+def test_host_only_re_aiming_leaves_other_perception_pushes_alone():
+    # the same jammed box, but the target elsewhere: host_push_staging does not re-aim it
+    mi = host_only_intention()
+    jammed = PoolObject(7, UNMODELLED, np.array([0.55, 0.55]), box(0.55, 0.55))
+    path = np.array([[0.55, 0.10], [0.55, 0.58]])
+    intent = mi.update(ELSEWHERE, path, [jammed], np.array([0.55, 0.40]), 0.0, always)
+    assert intent.mode == PERCEPTION and intent.object_id == 7 and not intent.staging
+    # without any re-aiming the host is perceived the natural way, towards its centroid
+    plain = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False,
+                                                              jam_recovery=False))
+    target = np.array([0.55, 0.55])
+    host = PoolObject(3, UNMODELLED, target.copy(), box(0.55, 0.55))
+    natural = plain.update(target, np.array([[0.55, 0.40], target]), [host],
+                           np.array([0.55, 0.40]), 0.0, always)
+    assert natural.mode == PERCEPTION and not natural.staging
 
 
 def test_without_staging_config_pushes_go_the_natural_way():
