@@ -100,6 +100,7 @@ class StagingConfig:
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
     holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
+    reconsider_s: float = 0.5         # a perceived host's clearing push chosen again this often
 
     @classmethod
     def from_params(cls, p, workspace_lo: np.ndarray, workspace_hi: np.ndarray) -> StagingConfig:
@@ -184,7 +185,8 @@ class MotionIntention:
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
         self._push_recovery = False   # the push under way is a jam recovery's
-        self._push_decided: set[tuple[int, str, bool]] = set()   # (id, purpose, settled)
+        # (id, purpose, settled) -> (sim s, whether a push was chosen) of the last choice
+        self._push_decided: dict[tuple[int, str, bool], tuple[float | None, bool]] = {}
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
         self.jam_note = ''   # why the last recover_jam found no push (for the node's log)
         self._host_notes: dict[int, str] = {}   # why an inoperable host was not pushed again
@@ -385,10 +387,11 @@ class MotionIntention:
         is at the staging point. 'clear': the object stands within the wrist's radius of the
         task target; it is pushed until the wrist fits at the target (push_end), then
         ``intent``. One choice per object and purpose, made when the object first needs
-        pushing, and one more once the object is settled (perceived) if no push of it is under
-        way: the first choice of a clearing push is often made before the skin has touched the
-        object, on a sliver of its front face, where the pool shows room the object itself
-        fills (E3 objects_10 seed 6, 2026-12-24: a 'clear' choice at 1.8 s kept the push
+        pushing (for a clearing push made again while the object is perceived until one is
+        taken, _choice_due), and one more once the object is settled (perceived) if no push of
+        it is under way: the first choice of a clearing push is often made before the skin has
+        touched the object, on a sliver of its front face, where the pool shows room the object
+        itself fills (E3 objects_10 seed 6, 2026-12-24: a 'clear' choice at 1.8 s kept the push
         straight back; at 13.8 s, perceived and 9 cm deep, the same chooser went round to push
         it left with 10 cm of room, and straight back it jammed on the back wall 2 cm short).
         Each phase ends within staging_tolerance_m or after staging_timeout_s.
@@ -397,12 +400,12 @@ class MotionIntention:
         if cfg is None or ctx.staging_ok is None or ctx.ee_xy is None:
             return intent
         key = (obj.id, purpose, self.settled(obj))
-        if key not in self._push_decided:
-            self._push_decided.add(key)
+        if self._choice_due(key, ctx.now_s):
             under_way = (self._push is not None and self._push.object_id == obj.id
                          and self._push_purpose == purpose)
-            if self._may_reaim(purpose) and obj.operable and not under_way:
-                self._decide_push(obj, purpose, ctx, task_target)
+            chosen = (self._may_reaim(purpose) and obj.operable and not under_way
+                      and self._decide_push(obj, purpose, ctx, task_target))
+            self._push_decided[key] = (ctx.now_s, chosen or under_way)
         push = self._push
         if push is None or push.object_id != obj.id or self._push_purpose != purpose:
             return intent
@@ -425,6 +428,23 @@ class MotionIntention:
                       f'{push.room_m * 100:.1f} cm of room there, '
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
                       staging=True, avoid=push.footprint)
+
+    def _choice_due(self, key: tuple[int, str, bool], now_s: float | None) -> bool:
+        """Whether to choose a push for (id, purpose, settled) now.
+
+        Once per key, except a clearing push while its object is still being perceived, which
+        is chosen again every reconsider_s until one is taken: the skin senses the object
+        deeper as the perception push goes on, and a first look at its front face shows room
+        straight back that the object itself fills (E3 objects_6 seed 16, 2026-12-24: the
+        box holding the target kept the natural way on its first look at 13.7 s; by 15.5 s, 3
+        cm deeper, the same chooser went round to push it along the wall with 10 cm of room).
+        """
+        if key not in self._push_decided:
+            return True
+        then_s, chosen = self._push_decided[key]
+        _, purpose, settled = key
+        return (not chosen and purpose == 'clear' and not settled and now_s is not None
+                and then_s is not None and now_s - then_s >= self.staging.reconsider_s)
 
     def _may_reaim(self, purpose: str) -> bool:
         """Whether a push of this purpose is re-aimed before it starts (not after a jam)."""
@@ -490,7 +510,8 @@ class MotionIntention:
 
     def _end_proactive_clearing(self, object_id: int) -> None:
         """No more proactive clearing choices for this object: a jam recovery's push rules it."""
-        self._push_decided.update({(object_id, 'clear', False), (object_id, 'clear', True)})
+        self._push_decided.update({(object_id, 'clear', settled): (None, True)
+                                   for settled in (False, True)})
 
     def _holds_arm(self, obj: PoolObject, ee_xy: np.ndarray) -> bool:
         """Whether obj may be what holds the arm: its footprint near the wrist.

@@ -202,6 +202,25 @@ def test_the_target_host_is_perceived_by_its_clearing_push_sideways():
     assert np.allclose(done.target, host.centroid)
 
 
+def test_a_host_seen_deeper_while_perceived_gets_its_clearing_push_then():
+    # first its front face, 1 cm deep: straight back shows 10 cm of room, the natural way
+    mi = host_only_intention()
+    target, ee = np.array([0.55, 0.53]), np.array([0.55, 0.30])
+    path = np.array([ee, target])
+    sliver = np.array([[0.51, 0.49], [0.59, 0.49], [0.59, 0.50], [0.51, 0.50]])
+    deep = np.array([[0.51, 0.49], [0.59, 0.49], [0.59, 0.59], [0.51, 0.59]])
+    first = mi.update(target, path, [PoolObject(3, UNMODELLED, np.array([0.55, 0.495]),
+                                                sliver)], ee, 0.0, always)
+    assert first.mode == PERCEPTION and not first.staging
+    # sensed 10 cm deep, still being perceived: against the wall, so it goes round, at the
+    # next look (reconsider_s after the first)
+    seen = PoolObject(3, 1, np.array([0.55, 0.54]), deep, trace=50.0)
+    assert not mi.update(target, path, [seen], ee, 0.3, always).staging
+    again = mi.update(target, path, [seen], ee, 0.6, always)
+    assert again.mode == PERCEPTION and again.staging and again.object_id == 3
+    assert abs(again.target[0] - 0.55) > 0.08     # beside the box, to push it along the wall
+
+
 def test_host_only_re_aiming_leaves_other_perception_pushes_alone():
     # the same jammed box, but the target elsewhere: host_push_staging does not re-aim it
     mi = host_only_intention()
