@@ -610,7 +610,7 @@ class MotionIntention:
         refusals = PushRefusals()
         plan = choose_push(obj.id, obj.footprint, through, natural, needed, obstacles,
                            cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view, cone,
-                           refusals=refusals)
+                           refusals=refusals, sideways=purpose == 'clear' and not recovering)
         if plan is None:
             self.push_refusals = refusals
             return False

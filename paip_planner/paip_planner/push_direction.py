@@ -215,7 +215,8 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                 view: OccupancyView | None = None,
                 blocked_cone_rad: float | None = None,
                 partial_share: float = 0.6,
-                refusals: PushRefusals | None = None) -> PushPlan | None:
+                refusals: PushRefusals | None = None,
+                sideways: bool = False) -> PushPlan | None:
     """A push with more room than the natural one, or None to push the natural way.
 
     ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
@@ -241,6 +242,14 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
     the way beats pressing on the jammed one (E3 objects_15 seed 5: 5.0 cm of room on the map
     for a need of 5.5 cm, the other directions walled in or out of reach), and the map's
     completed cells are conservative. ``refusals``, when given, counts why directions failed.
+
+    ``sideways``: of the directions with room, the one most nearly square to the natural way
+    is taken instead (a clearing push of the task target's host): the part of an object the
+    skin has not sensed lies beyond its sensed face, along the natural way, so room measured
+    along a direction that keeps going that way is the least sure, and a push along it carries
+    the object into what it fills (E3 objects_6 seed 16, 2026-12-24: a host pushed along
+    (-0.71, 0.71), the direction with room turning least, was carried onto the back wall,
+    where the push along the wall no longer met it).
     """
     tally = refusals if refusals is not None else PushRefusals()
     natural = unit(natural)
@@ -278,8 +287,9 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
             continue
         free = room(direction, need + geometry.step_m)
         plan = PushPlan(object_id, footprint, direction, staging, free, natural_room)
-        if free >= need and (best is None or turn > best[0]):
-            best = (turn, plan)
+        rank = -abs(turn) if sideways else turn
+        if free >= need and (best is None or rank > best[0]):
+            best = (rank, plan)
         share = free / max(need, 1e-9)
         verdict = ('enough' if free >= need else
                    'partial' if share >= partial_share else 'too_little_room')

@@ -70,6 +70,19 @@ def test_box_against_back_wall_is_pushed_sideways_into_the_gap():
     assert plan.staging[0] == pytest.approx(0.55 + 0.03 + GEOMETRY.clearance_m, abs=1e-9)
 
 
+def test_a_sideways_choice_takes_the_direction_square_to_the_natural_way():
+    # 7 cm to the back wall, 10 cm needed: the push turning least goes diagonally back, the
+    # sideways one straight along the wall, where the unsensed depth cannot fill the room
+    host, back = box(0.55, 0.50), np.array([0.0, 1.0])
+    least_turn = choose_push(1, host, np.array([0.55, 0.50]), back, need(0.10), [], GEOMETRY,
+                             always)
+    square = choose_push(1, host, np.array([0.55, 0.50]), back, need(0.10), [], GEOMETRY,
+                         always, sideways=True)
+    assert least_turn is not None and abs(least_turn.direction[1]) > 0.3
+    assert square is not None and abs(square.direction[1]) < 1e-9
+    assert square.room_m >= 0.10
+
+
 def test_unreachable_staging_points_are_not_chosen():
     host = box(0.55, 0.55)
 
