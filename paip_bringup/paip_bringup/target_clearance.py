@@ -18,7 +18,7 @@ the arm assumed able to reach the object's far side (so it is a bound). Where no
 least two objects have to move together, or one has to be pulled. It then says the same with
 the arm's reach: the push must also start from a staging point the arm can stand at (the
 interactive planner's arm reach layer, built from the graph's parameters; the point where the
-planner's jam recovery would stage it, ``push_direction.choose_push``). A cabinet that clears
+planner stages a clearing push, ``MotionIntention._decide_push``). A cabinet that clears
 only with the arm's reach ignored needs a push from where this arm's body would meet the
 cabinet (E3 10 s6 and 13 s6: the box at the back-left clears pushed to the right, from a wrist
 standing by the left wall). With results
@@ -116,14 +116,14 @@ def push_clears(footprint: np.ndarray, direction: np.ndarray, others: list[np.nd
     """Whether pushing this object alone along direction clears the target.
 
     Room for the push it needs, and, with ``staging_ok``, a start the wrist can stand at: behind
-    the object's rear face through its centre, where jam recovery would stage it.
+    the object's rear face on the line through the target, where the planner stages a clearing
+    push (MotionIntention._decide_push).
     """
     need = clear_shift(footprint, direction, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
     if room_along(footprint, direction, others, geometry, MAX_PUSH_M) < need:
         return False
-    through = footprint.mean(axis=0)
-    staging = through - direction * (rear_extent(footprint, through, direction)
-                                     + geometry.clearance_m)
+    staging = target_xy - direction * (rear_extent(footprint, target_xy, direction)
+                                       + geometry.clearance_m)
     return staging_ok is None or staging_ok(staging)
 
 

@@ -63,7 +63,7 @@ import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
 from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, PushRefusals,
-                                         choose_push, clear_shift, rear_extent, unit)
+                                         choose_push, clear_shift, unit)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -184,7 +184,6 @@ class MotionIntention:
         self._push: PushPlan | None = None
         self._push_since_s: float | None = None
         self._push_purpose, self._push_phase = '', ''
-        self._push_recovery = False   # the push under way is a jam recovery's
         # (id, purpose, settled) -> (sim s, whether a push was chosen) of the last choice
         self._push_decided: dict[tuple[int, str, bool], tuple[float | None, bool]] = {}
         self._jam_recovered: set[int] = set()   # objects whose jammed push was re-aimed
@@ -451,7 +450,7 @@ class MotionIntention:
         return self.staging.proactive or (self.staging.proactive_host and purpose == 'clear')
 
     def _push_intent(self, intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
-        """The push leg; a jam recovery's keeps to its line (``push_line_from``).
+        """The push leg of a clearing push, kept to its line (``push_line_from``).
 
         Why: a path that curves round the object pushes it the old way (measured 2026-12-17,
         E3 objects_11 seed 2: the planner's path from the staging point dipped 6 cm towards the
@@ -464,7 +463,7 @@ class MotionIntention:
                       f'pushing object {obj.id} along ({d[0]:.2f}, {d[1]:.2f}) clear of the '
                       'task target', staging=True,
                       through=None if obj.operable else obj.footprint.copy(),
-                      push_line_from=push.staging.copy() if self._push_recovery else None)
+                      push_line_from=push.staging.copy())
 
     def recover_jam(self, blocked_direction: np.ndarray,
                     now_s: float | None = None) -> PushPlan | None:
@@ -598,34 +597,28 @@ class MotionIntention:
         cone, through = None, obj.centroid
         if blocked_direction is not None:
             natural, cone = blocked_direction, cfg.blocked_cone_rad
-        # a jam recovery's clearing push runs through the task target and ends there: every
-        # movable object is held by a spring to where it stood (theta's k), so one pushed aside
-        # and let go slides back before the arm, coming round again, reaches the target
-        # (measured 2026-12-17, E3 objects_12 seed 1: a box pushed 5 cm sideways was back 3 cm
-        # of it 4 s later, the wrist 5.7 cm from it again; objects_11 seed 2 the same). Ending
-        # at the target, the wrist itself holds the object clear.
-        recovering = purpose == 'clear' and blocked_direction is not None
-        if recovering:
+        # a clearing push runs through the task target and ends there: every movable object
+        # is held by a spring to where it stood (theta's k), so one pushed aside and let go
+        # slides back before the arm, coming round again, reaches the target (measured
+        # 2026-12-17, E3 objects_12 seed 1: a box pushed 5 cm sideways was back 3 cm of it 4 s
+        # later, the wrist 5.7 cm from it again; objects_11 seed 2 the same). Ending at the
+        # target, the wrist itself holds the object clear. And a line through the target is
+        # one through the part of the object that has to move: through the pool's centroid,
+        # which lies towards the faces the skin has sensed, a sideways push met a host box 5 cm
+        # below its centre and turned it onto the back wall (E3 objects_6 seed 16, 2026-12-24).
+        clearing = purpose == 'clear'
+        if clearing:
             through = task_target
         refusals = PushRefusals()
         plan = choose_push(obj.id, obj.footprint, through, natural, needed, obstacles,
                            cfg.geometry, ctx.staging_ok, cfg.max_push_m, ctx.view, cone,
-                           refusals=refusals, sideways=purpose == 'clear' and not recovering)
+                           refusals=refusals,
+                           sideways=clearing and blocked_direction is None)
         if plan is None:
             self.push_refusals = refusals
             return False
-        self._push_recovery = recovering
-        if recovering:
+        if clearing:
             plan = replace(plan, push_end=task_target.copy())
-        elif purpose == 'clear':
-            # the push ends within staging_tolerance_m of push_end: lay it that much further,
-            # so the object moves at least 1 cm more than it needs (measured without: E3
-            # objects_11 seed 2, a jam-recovery push ended 1.4 cm short, the target still in);
-            # a partial push (choose_push after a jam) goes as far as its room
-            travel = (min(needed(plan.direction), plan.room_m) + 0.01 + cfg.staging_tolerance_m
-                      - cfg.wrist_radius_m
-                      - rear_extent(obj.footprint, obj.centroid, plan.direction))
-            plan = replace(plan, push_end=obj.centroid + travel * plan.direction)
         self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'
         self._push_since_s = ctx.now_s
         self.staging_version += 1

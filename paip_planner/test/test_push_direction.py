@@ -144,12 +144,13 @@ def test_target_inside_a_jammed_box_is_cleared_sideways():
     ee = np.array([0.55, 0.40])
     intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
     assert intent.mode == MOTION and intent.staging and intent.object_id == 3
-    # from the staging point: push until the wrist (5.5 cm) fits at the target beside the box
+    # from the staging point: along the line through the target, the wrist ending there, so
+    # that it holds the box clear (objects spring back when let go)
     pushing = mi.update(target, np.array([ee, target]), [host], intent.target, 1.0, always)
     assert pushing.mode == MOTION and pushing.staging and pushing.avoid is None
-    direction = np.sign(0.55 - intent.target[0])        # from the staging side through the box
-    wrist_face = pushing.target[0] + 0.055 * direction  # where the box's rear face ends up
-    assert abs(wrist_face - 0.55) >= 0.055
+    assert np.allclose(pushing.target, target)
+    assert np.allclose(pushing.push_line_from, intent.target)
+    assert intent.target[1] == pytest.approx(target[1])   # the staging point on that line
     # then MOTION to the task target itself
     done = mi.update(target, np.array([ee, target]), [host], pushing.target, 2.0, always)
     assert done.mode == MOTION and not done.staging and np.array_equal(done.target, target)
@@ -206,9 +207,7 @@ def test_the_target_host_is_perceived_by_its_clearing_push_sideways():
     assert abs(first.target[0] - 0.55) > 0.08 and first.target[1] > 0.50   # beside the box
     # from the staging point, the push clears the target for the wrist
     pushing = mi.update(target, path, [host], first.target, 1.0, always)
-    assert pushing.staging and pushing.avoid is None
-    direction = np.sign(0.55 - first.target[0])
-    assert abs(pushing.target[0] + 0.055 * direction - 0.55) >= 0.055
+    assert pushing.staging and pushing.avoid is None and np.allclose(pushing.target, target)
     # the push done, still unmodelled: perceived on from where the arm stands, the same way
     done = mi.update(target, path, [host], pushing.target, 2.0, always)
     assert done.mode == PERCEPTION and not done.staging
