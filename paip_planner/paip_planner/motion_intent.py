@@ -52,7 +52,12 @@ round the object, ``avoid``); from there the push is the plain intent above. Why
 push_direction's docstring (objects jammed against the back wall, targets lost behind them).
 Chosen before any push (``proactive``, the planner's push_staging) this measured no gain, as the
 pool shows room where the skin has not been; chosen after a push jammed (``recover_jam``, the
-planner's jam_recovery), the jammed direction is known and excluded.
+planner's jam_recovery), the jammed direction is known and excluded. ``proactive_host`` (the
+planner's host_push_staging) re-aims only the pushes of the task target's hosts (the objects
+within the wrist's radius of it): their clearing push, which their perception push becomes
+(``_perceiving``), chosen again while they are perceived until one is taken, square to the way
+the arm comes (``choose_push(sideways=True)``). Every clearing push, re-aimed before or after a
+jam, runs along the line through the task target and ends there.
 """
 from __future__ import annotations
 
