@@ -43,7 +43,9 @@
     # (docs/results/e3_push_staging_seeds0-5_f337827)
     push_staging: false
     # push re-aiming for the task target's host objects only (within wrist_radius_m of it):
-    # their clearing push, which their perception push becomes (MotionIntention._perceiving)
+    # their clearing push, which their perception push becomes (MotionIntention._perceiving).
+    # Off: E3 seeds 0-5 and 12-17 on 2026-12-24 gave 103 of 120 with it, 107 without
+    # (docs/results/e3_host_push_staging_seeds*_c8280a9)
     host_push_staging: false
     # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
     # or the target's host found inoperable under the push, go round that object once and push

@@ -102,7 +102,8 @@ PARAMS = (
               'push_staging for the task target\'s host objects alone (those within '
               'wrist_radius_m of it): their clearing push is re-aimed, and their perception '
               'push becomes that clearing push, so that perceiving them does not carry them '
-              'onto the back wall first. Implied by push_staging.'),
+              'onto the back wall first. Implied by push_staging. Off: E3 on 2026-12-24 gave '
+              '103 of 120 with it against 107 (seeds 0 to 5 and 12 to 17).'),
     ParamSpec('jam_recovery', False,
               'When the arm is held beside the task target (no progress for '
               'progress_time_allowance_s) or the object holding the target is found inoperable '
