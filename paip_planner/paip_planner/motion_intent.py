@@ -389,15 +389,16 @@ class MotionIntention:
 
         purpose 'perceive': the push is ``intent`` itself (towards the centroid) once the arm
         is at the staging point. 'clear': the object stands within the wrist's radius of the
-        task target; it is pushed until the wrist fits at the target (push_end), then
-        ``intent``. One choice per object and purpose, made when the object first needs
-        pushing (for a clearing push made again while the object is perceived until one is
-        taken, _choice_due), and one more once the object is settled (perceived) if no push of
-        it is under way: the first choice of a clearing push is often made before the skin has
-        touched the object, on a sliver of its front face, where the pool shows room the object
-        itself fills (E3 objects_10 seed 6, 2026-12-24: a 'clear' choice at 1.8 s kept the push
-        straight back; at 13.8 s, perceived and 9 cm deep, the same chooser went round to push
-        it left with 10 cm of room, and straight back it jammed on the back wall 2 cm short).
+        task target; it is pushed along the line through the target, the wrist ending there
+        (push_end, _decide_push says why), then ``intent``. One choice per object and
+        purpose, made when the object first needs pushing (for a clearing push made again
+        while the object is perceived until one is taken, _choice_due), and one more once the
+        object is settled (perceived) if no push of it is under way: the first choice of a
+        clearing push is often made before the skin has touched the object, on a sliver of its
+        front face, where the pool shows room the object itself fills (E3 objects_10 seed 6,
+        2026-12-24: a 'clear' choice at 1.8 s kept the push straight back; at 13.8 s,
+        perceived and 9 cm deep, the same chooser went round to push it left with 10 cm of
+        room, and straight back it jammed on the back wall 2 cm short).
         Each phase ends within staging_tolerance_m or after staging_timeout_s.
         """
         cfg = self.staging
