@@ -34,6 +34,7 @@ def test_a_short_episode_reaches_its_target_without_catastrophe(ros_graph, tmp_p
     summary = json.loads((out / 'episode.json').read_text())
     assert summary['success'] and not summary['catastrophic']
     assert summary['outcome'] == 'success'
+    assert summary['distance_to_target_m'] == 0.0   # the bridge's: every target reached
     assert summary['max_contact_force_n'] < 80.0
     assert len(stats.messages) > 50, 'the planner must have replanned throughout'
     assert any(m.exact for m in stats.messages)

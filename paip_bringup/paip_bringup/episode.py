@@ -51,11 +51,21 @@ class EpisodeSummary:
     tactile_frames_missed: int = 0       # ... and those its stamps show it never got
     lockstep_timeouts: int = 0           # bridge steps with the hold: an answer came late
     lockstep_resyncs: int = 0            # ... and waits after a late answer that expired
+    # where it ended: the control point's planar distance to the first target not reached, m
+    # (0: all reached; -1: not known). Why: a time-out held 5.6 mm from a target (5 mm to
+    # reach) and one 5 cm away are different failures (E3 objects_6 seed 14, 2026-12-24)
+    distance_to_target_m: float = -1.0
     objects: list[ObjectReport] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """Plain data for JSON."""
         return asdict(self)
+
+    def _shortfall(self) -> str:
+        """', ended N mm from the next' when a target was left and the distance is known."""
+        if all(self.targets_reached) or self.distance_to_target_m < 0.0:
+            return ''
+        return f', ended {self.distance_to_target_m * 1e3:.1f} mm from the next'
 
     def describe(self) -> str:
         """The lines the demo prints: what happened, in words."""
@@ -65,7 +75,8 @@ class EpisodeSummary:
         lines = [
             f'outcome: {self.outcome} (success={self.success}, catastrophic={self.catastrophic}'
             f'{", events: " + ", ".join(self.events) if self.events else ""})',
-            f'targets reached: {sum(self.targets_reached)}/{len(self.targets_reached)}',
+            f'targets reached: {sum(self.targets_reached)}/{len(self.targets_reached)}'
+            + self._shortfall(),
             f'time: {self.sim_time_s:.1f} s sim, {self.wall_time_s:.1f} s wall; '
             f'replan rate {self.replan_hz:.1f} Hz (sim time), {self.replans} replans',
             f'objects in the memory pool: {len(self.objects)}, touched: {len(touched)}, '

@@ -246,6 +246,7 @@ class EpisodeSupervisor(PaipNode):
             tactile_frames=self.skin_frames.frames,
             tactile_frames_missed=self.skin_frames.missed,
             lockstep_timeouts=self.lockstep[0], lockstep_resyncs=self.lockstep[1],
+            distance_to_target_m=float(status.distance_to_target_m) if self.episode else -1.0,
             objects=self._object_reports())
 
     def _object_reports(self) -> list[ObjectReport]:

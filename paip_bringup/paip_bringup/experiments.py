@@ -93,7 +93,9 @@ def episode_line(experiment: str, condition: Condition, planner: str, seed: int,
             'tactile_frames': summary.get('tactile_frames', 0),
             # steps the bridge took without the answer in lockstep (absent from older lines)
             'lockstep_timeouts': summary.get('lockstep_timeouts', 0),
-            'lockstep_resyncs': summary.get('lockstep_resyncs', 0)}
+            'lockstep_resyncs': summary.get('lockstep_resyncs', 0),
+            # how far from the next target it ended, m (absent from older lines)
+            'distance_to_target_m': summary.get('distance_to_target_m', -1.0)}
 
 
 def run_settings(args: argparse.Namespace) -> dict:

@@ -154,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
                                                'body_guard_s', 'body_yield_s', 'backoff_s',
                                                'tactile_frames',
                                                'tactile_frames_missed', 'lockstep_timeouts',
-                                               'lockstep_resyncs')}))
+                                               'lockstep_resyncs', 'distance_to_target_m')}))
     return 0 if summary['success'] else 1
 
 

@@ -112,6 +112,11 @@ def test_summary_says_what_the_controller_did():
     assert 'perception: 950 skin frames, 50 missed (5.0 %)' in text
     text = EpisodeSummary(lockstep_timeouts=2, lockstep_resyncs=1).describe()
     assert 'lockstep: 2 time-outs, 1 expired waits after a late answer' in text
+    short = EpisodeSummary(outcome='timeout', targets_reached=[True, False],
+                           distance_to_target_m=0.0056).describe()
+    assert 'targets reached: 1/2, ended 5.6 mm from the next' in short
+    assert 'mm from the next' not in EpisodeSummary(targets_reached=[True],
+                                                    distance_to_target_m=0.0).describe()
 
 
 def test_the_loop_swaps_only_the_planner():
