@@ -43,7 +43,8 @@ from paip_bringup.experiments import conditions
 from paip_control.arm_params import arm_clearance_from_params, workspace_from_params
 from paip_planner.grid_geometry import arm_reach_floor
 from paip_planner.polygons import polyline_polygon_distance
-from paip_planner.push_direction import PushGeometry, clear_shift, rear_extent, room_along
+from paip_planner.push_direction import (PushGeometry, clear_shift, room_along,
+                                         staging_point)
 from paip_sim_bridge.scenario import (DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS,
                                       GeneratorConfig, Scenario, generate)
 
@@ -122,8 +123,7 @@ def push_clears(footprint: np.ndarray, direction: np.ndarray, others: list[np.nd
     need = clear_shift(footprint, direction, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
     if room_along(footprint, direction, others, geometry, MAX_PUSH_M) < need:
         return False
-    staging = target_xy - direction * (rear_extent(footprint, target_xy, direction)
-                                       + geometry.clearance_m)
+    staging = staging_point(footprint, target_xy, direction, geometry.clearance_m)
     return staging_ok is None or staging_ok(staging)
 
 

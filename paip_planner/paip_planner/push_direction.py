@@ -159,6 +159,12 @@ def rear_extent(footprint: np.ndarray, through: np.ndarray, direction: np.ndarra
     return max(0.0, float(np.max((through - footprint) @ direction)))
 
 
+def staging_point(footprint: np.ndarray, through: np.ndarray, direction: np.ndarray,
+                  clearance_m: float) -> np.ndarray:
+    """Where a push along direction through ``through`` starts: clearance_m behind the object."""
+    return through - direction * (rear_extent(footprint, through, direction) + clearance_m)
+
+
 def unit(vector: np.ndarray) -> np.ndarray | None:
     """The unit vector, None for a (near) zero one."""
     norm = float(np.linalg.norm(vector))
@@ -219,7 +225,8 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
                 sideways: bool = False) -> PushPlan | None:
     """A push with more room than the natural one, or None to push the natural way.
 
-    ``through``: the point the push aims at (the object's centroid). ``natural``: the direction
+    ``through``: the point the push line runs through (the object's centroid; for a clearing
+    push the task target). ``natural``: the direction
     the arm would push in. ``needed(direction) -> float``: the translation the push needs (m,
     inf: none is enough). ``staging_ok(xy) -> bool``: whether the planner can reach a staging
     point. ``view``: the cost map; room is then the smaller of the pool's and the map's
@@ -280,8 +287,7 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         if not np.isfinite(need):
             tally.candidates.append(Candidate(direction, 'never_clears', need))
             continue
-        staging = through - direction * (rear_extent(footprint, through, direction)
-                                         + geometry.clearance_m)
+        staging = staging_point(footprint, through, direction, geometry.clearance_m)
         if not staging_ok(staging):
             tally.candidates.append(Candidate(direction, 'staging_unreachable', need, staging))
             continue
