@@ -16,6 +16,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>paip_bringup</exec_depend>
   <exec_depend>paip_control</exec_depend>
+  <exec_depend>paip_perception</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

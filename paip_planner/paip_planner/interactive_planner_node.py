@@ -119,6 +119,11 @@ PARAMS = (
     ParamSpec('push_clearance_m', 0.06,
               'Staging point this far behind the pushed object (clear of the wrist), m.',
               min=0.0, max=0.3),
+    ParamSpec('object_min_depth_m', 0.05,
+              'Going round an object to a staging point, its footprint counts as at least '
+              'this deep along the arm\'s way (the skin often senses only the front face), '
+              'm; 0: the footprint as sensed.',
+              min=0.0, max=0.3),
     ParamSpec('perception_push_m', 0.04,
               'Free translation a perception push needs beyond the object, m.',
               min=0.0, max=0.3),

@@ -68,7 +68,7 @@ import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
 from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, PushRefusals,
-                                         choose_push, clear_shift, unit)
+                                         choose_push, clear_shift, likely_extent, unit)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -106,6 +106,7 @@ class StagingConfig:
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
     holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
     reconsider_s: float = 0.5         # a perceived host's clearing push chosen again this often
+    object_min_depth_m: float = 0.05  # going round, a footprint counts this deep (likely_extent)
 
     @classmethod
     def from_params(cls, p, workspace_lo: np.ndarray, workspace_hi: np.ndarray) -> StagingConfig:
@@ -124,7 +125,9 @@ class StagingConfig:
                    # episodes recorded before host_push_staging existed ran without it
                    proactive_host=getattr(p, 'host_push_staging', False),
                    jam_recovery=p.jam_recovery,
-                   theta_max=tuple(float(v) for v in p.theta_max))
+                   theta_max=tuple(float(v) for v in p.theta_max),
+                   # recordings from before object_min_depth_m went round the sensed footprint
+                   object_min_depth_m=getattr(p, 'object_min_depth_m', 0.0))
 
 
 def held_by_friction_only(obj: PoolObject, theta_max: tuple[float, float, float]) -> bool:
@@ -432,7 +435,16 @@ class MotionIntention:
                       f'going round object {obj.id} to push it along ({d[0]:.2f}, {d[1]:.2f}): '
                       f'{push.room_m * 100:.1f} cm of room there, '
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
-                      staging=True, avoid=push.footprint)
+                      staging=True, avoid=self._going_round(push))
+
+    def _going_round(self, push: PushPlan) -> np.ndarray:
+        """What the way to a staging point avoids: the object's likely extent.
+
+        The footprint carried on along the arm's way (push_direction.likely_extent), unless
+        that covers the staging point itself (a push back towards the arm).
+        """
+        extent = likely_extent(push.footprint, push.natural, self.staging.object_min_depth_m)
+        return push.footprint if point_in_polygon(push.staging, extent) else extent
 
     def _choice_due(self, key: tuple[int, str, bool], now_s: float | None) -> bool:
         """Whether to choose a push for (id, purpose, settled) now.

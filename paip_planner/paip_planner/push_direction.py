@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from paip_perception.geometry import convex_hull
 from paip_planner.polygons import cells_inside, points_in_polygon, polyline_polygon_distance
 
 
@@ -45,6 +46,7 @@ class PushPlan:
     room_m: float               # free translation along direction before a wall or an object
     natural_room_m: float       # the same for the direction the arm would have pushed in
     push_end: np.ndarray | None = None   # where the wrist stops pushing (None: the intent's)
+    natural: np.ndarray | None = None    # unit: the way the arm would have pushed
 
 
 @dataclass(frozen=True)
@@ -163,6 +165,26 @@ def staging_point(footprint: np.ndarray, through: np.ndarray, direction: np.ndar
                   clearance_m: float) -> np.ndarray:
     """Where a push along direction through ``through`` starts: clearance_m behind the object."""
     return through - direction * (rear_extent(footprint, through, direction) + clearance_m)
+
+
+def likely_extent(footprint: np.ndarray, away: np.ndarray | None,
+                  min_depth_m: float) -> np.ndarray:
+    """The footprint carried on along ``away`` until it is min_depth_m deep that way.
+
+    Why: the pool's footprint is the hull of what the skin has sensed, often the front face
+    only, and the rest of the object lies beyond it, away from the arm. Going round a host to
+    push it sideways along that sliver, the wrist brushed the unsensed rest of the box and
+    carried it onto the back wall before it reached its staging point (E3 objects_6 seed 16,
+    2026-12-24, c8280a9). No object of the generator is thinner than about 5 cm, so a
+    footprint shallower than that along the arm's way is not all of the object.
+    """
+    direction = unit(away) if away is not None else None
+    if direction is None or len(footprint) < 3 or min_depth_m <= 0.0:
+        return footprint
+    depth = float(np.ptp(footprint @ direction))
+    if depth >= min_depth_m:
+        return footprint
+    return convex_hull(np.vstack([footprint, footprint + (min_depth_m - depth) * direction]))
 
 
 def unit(vector: np.ndarray) -> np.ndarray | None:
@@ -292,7 +314,8 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
             tally.candidates.append(Candidate(direction, 'staging_unreachable', need, staging))
             continue
         free = room(direction, need + geometry.step_m)
-        plan = PushPlan(object_id, footprint, direction, staging, free, natural_room)
+        plan = PushPlan(object_id, footprint, direction, staging, free, natural_room,
+                        natural=natural)
         rank = -abs(turn) if sideways else turn
         if free >= need and (best is None or rank > best[0]):
             best = (rank, plan)

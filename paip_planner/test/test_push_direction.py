@@ -4,8 +4,9 @@ import pytest
 
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
+from paip_planner.polygons import point_in_polygon
 from paip_planner.push_direction import (OccupancyView, PushGeometry, PushRefusals, choose_push,
-                                         room_along, room_on_map)
+                                         likely_extent, room_along, room_on_map)
 
 LO, HI = np.array([0.30, 0.05]), np.array([0.85, 0.60])
 GEOMETRY = PushGeometry(LO, HI)
@@ -212,6 +213,38 @@ def test_the_target_host_is_perceived_by_its_clearing_push_sideways():
     done = mi.update(target, path, [host], pushing.target, 2.0, always)
     assert done.mode == PERCEPTION and not done.staging
     assert np.allclose(done.target, host.centroid)
+
+
+def test_a_sliver_counts_as_an_object_at_least_min_depth_deep_away_from_the_arm():
+    sliver = np.array([[0.51, 0.52], [0.59, 0.52], [0.59, 0.53], [0.51, 0.53]])
+    extent = likely_extent(sliver, np.array([0.0, 2.0]), 0.05)
+    assert np.ptp(extent[:, 1]) == pytest.approx(0.05)
+    assert extent[:, 1].min() == pytest.approx(0.52)              # nothing towards the arm
+    assert np.ptp(extent[:, 0]) == pytest.approx(0.08)            # nor sideways
+    deep = box(0.55, 0.50)                                        # 6 cm deep already
+    assert np.array_equal(likely_extent(deep, np.array([0.0, 1.0]), 0.05), deep)
+    assert np.array_equal(likely_extent(sliver, None, 0.05), sliver)
+    assert np.array_equal(likely_extent(sliver, np.array([0.0, 1.0]), 0.0), sliver)
+
+
+def test_going_round_a_host_sensed_as_a_sliver_avoids_its_likely_extent():
+    # the host's front face only, 1 cm deep, the target 2 cm behind it and the back wall 7 cm:
+    # the way to the staging point beside it must keep off the box the face belongs to
+    mi = host_only_intention()
+    target, ee = np.array([0.55, 0.55]), np.array([0.55, 0.40])
+    sliver = np.array([[0.51, 0.52], [0.59, 0.52], [0.59, 0.53], [0.51, 0.53]])
+    host = PoolObject(3, UNMODELLED, np.array([0.55, 0.525]), sliver)
+    first = mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert first.mode == PERCEPTION and first.staging and first.object_id == 3
+    assert point_in_polygon(np.array([0.55, 0.565]), first.avoid)   # 4.5 cm behind the face
+    assert not point_in_polygon(np.array([0.55, 0.575]), first.avoid)
+    assert not point_in_polygon(first.target, first.avoid)         # the staging point is free
+    sensed_only = MotionIntention(
+        t_conf=0.5, perception_timeout_s=30.0,
+        staging=StagingConfig(GEOMETRY, proactive=False, proactive_host=True,
+                              jam_recovery=False, object_min_depth_m=0.0))
+    plain = sensed_only.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert plain.staging and np.array_equal(plain.avoid, sliver)
 
 
 def test_a_host_seen_deeper_while_perceived_gets_its_clearing_push_then():
