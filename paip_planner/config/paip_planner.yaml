@@ -45,7 +45,9 @@
     # push re-aiming for the task target's host objects only (within wrist_radius_m of it):
     # their clearing push, which their perception push becomes (MotionIntention._perceiving).
     # Off: E3 seeds 0-5 and 12-17 on 2026-12-24 gave 103 of 120 with it, 107 without
-    # (docs/results/e3_host_push_staging_seeds*_c8280a9)
+    # (docs/results/e3_host_push_staging_seeds*_c8280a9); 21 of the 27 E3 cabinets one
+    # sideways push clears against 19, fewer of those needing more than one push
+    # (docs/results/e3_wall_cabinets)
     host_push_staging: false
     # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
     # or the target's host found inoperable under the push, go round that object once and push

@@ -103,7 +103,9 @@ PARAMS = (
               'wrist_radius_m of it): their clearing push is re-aimed, and their perception '
               'push becomes that clearing push, so that perceiving them does not carry them '
               'onto the back wall first. Implied by push_staging. Off: E3 on 2026-12-24 gave '
-              '103 of 120 with it against 107 (seeds 0 to 5 and 12 to 17).'),
+              '103 of 120 with it against 107 (seeds 0 to 5 and 12 to 17); 21 of the 27 '
+              'cabinets one sideways push clears against 19, but fewer of those that need '
+              'more than one push (docs/results/e3_wall_cabinets).'),
     ParamSpec('jam_recovery', False,
               'When the arm is held beside the task target (no progress for '
               'progress_time_allowance_s) or the object holding the target is found inoperable '
