@@ -435,7 +435,7 @@ class MotionIntention:
                       f'going round object {obj.id} to push it along ({d[0]:.2f}, {d[1]:.2f}): '
                       f'{push.room_m * 100:.1f} cm of room there, '
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
-                      staging=True, avoid=self._going_round(push))
+                      staging=True, avoid=push.avoid)
 
     def _going_round(self, push: PushPlan) -> np.ndarray:
         """What the way to a staging point avoids: the object's likely extent.
@@ -637,6 +637,7 @@ class MotionIntention:
             return False
         if clearing:
             plan = replace(plan, push_end=task_target.copy())
+        plan = replace(plan, avoid=self._going_round(plan))   # once, not every cycle
         self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'
         self._push_since_s = ctx.now_s
         self.staging_version += 1

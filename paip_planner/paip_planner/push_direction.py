@@ -47,6 +47,7 @@ class PushPlan:
     natural_room_m: float       # the same for the direction the arm would have pushed in
     push_end: np.ndarray | None = None   # where the wrist stops pushing (None: the intent's)
     natural: np.ndarray | None = None    # unit: the way the arm would have pushed
+    avoid: np.ndarray | None = None      # what the way to staging goes round (world)
 
 
 @dataclass(frozen=True)
