@@ -15,10 +15,13 @@ time clears the target: a push from the entrance side (the directions of
 ``PushGeometry.directions`` from sideways to straight back, none towards the entrance, which
 would need the arm behind the object), the walls and the other objects where they stand, and
 the arm assumed able to reach the object's far side (so it is a bound). Where none does, at
-least two objects have to move together, or one has to be pulled. It then says the same with
-the arm's reach: the push must also start from a staging point the arm can stand at (the
-interactive planner's arm reach layer, built from the graph's parameters; the point where the
-planner stages a clearing push, ``MotionIntention._decide_push``). A cabinet that clears
+least two objects have to move together, or one has to be pulled. With ``--two-pushes`` it
+also says whether one push of some object first (a neighbour moved aside, or the host itself
+part of the way) leaves single pushes that clear: a bound on what a plan of two pushes could
+win. It then says the same with the arm's reach: the push must also start from a staging
+point the arm can stand at (the interactive planner's arm reach layer, built from the graph's
+parameters; the point where the planner stages a clearing push,
+``MotionIntention._decide_push``). A cabinet that clears
 only with the arm's reach ignored needs a push from where this arm's body would meet the
 cabinet (E3 10 s6 and 13 s6: the box at the back-left clears pushed to the right, from a wrist
 standing by the left wall). With results
@@ -53,14 +56,27 @@ BACK = np.array([0.0, 1.0])                         # from the entrance towards 
 MAX_PUSH_M = 0.3
 
 
+def _geometry(scenario: Scenario) -> PushGeometry:
+    return PushGeometry(np.asarray(scenario.workspace_min_xy, dtype=float),
+                        np.asarray(scenario.workspace_max_xy, dtype=float))
+
+
 def near_target(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float):
     """(push geometry, footprint, the other footprints) of each object the wrist would meet."""
-    geometry = PushGeometry(np.asarray(scenario.workspace_min_xy, dtype=float),
-                            np.asarray(scenario.workspace_max_xy, dtype=float))
-    footprints = [o.footprint() for o in scenario.objects]
+    geometry = _geometry(scenario)
+    for footprint, others in _near(_footprints(scenario), target_xy, wrist_radius_m):
+        yield geometry, footprint, others
+
+
+def _footprints(scenario: Scenario) -> list[np.ndarray]:
+    return [o.footprint() for o in scenario.objects]
+
+
+def _near(footprints: list[np.ndarray], target_xy: np.ndarray, wrist_radius_m: float):
+    """(footprint, the other footprints) of each footprint within wrist_radius_m of target."""
     for i, footprint in enumerate(footprints):
         if polyline_polygon_distance(target_xy[None, :], footprint) < wrist_radius_m:
-            yield geometry, footprint, footprints[:i] + footprints[i + 1:]
+            yield footprint, footprints[:i] + footprints[i + 1:]
 
 
 def target_class(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float) -> str:
@@ -111,20 +127,79 @@ def planner_values(params_file: pathlib.Path | None = None):
     return recorded_parameters(PARAMS, document, PAIP_PLANNER.name)
 
 
-def push_clears(footprint: np.ndarray, direction: np.ndarray, others: list[np.ndarray],
-                target_xy: np.ndarray, wrist_radius_m: float, geometry: PushGeometry,
-                staging_ok: Callable[[np.ndarray], bool] | None = None) -> bool:
-    """Whether pushing this object alone along direction clears the target.
+class PushRooms:
+    """Whether single pushes clear a target, with room_along split per obstacle and cached.
 
-    Room for the push it needs, and, with ``staging_ok``, a start the wrist can stand at: behind
-    the object's rear face on the line through the target, where the planner stages a clearing
-    push (MotionIntention._decide_push).
+    room_along stops at the first sampled shift that meets a wall or any obstacle, so its
+    answer is the least of its answers against each obstacle alone; a two-push search moves one
+    object at a time, and only the rooms against that object change. Why: checking every
+    layout afresh took a minute and a half a cabinet.
     """
-    need = clear_shift(footprint, direction, target_xy, wrist_radius_m, geometry, MAX_PUSH_M)
-    if room_along(footprint, direction, others, geometry, MAX_PUSH_M) < need:
-        return False
-    staging = staging_point(footprint, target_xy, direction, geometry.clearance_m)
-    return staging_ok is None or staging_ok(staging)
+
+    def __init__(self, geometry: PushGeometry, target_xy: np.ndarray, wrist_radius_m: float,
+                 staging_ok: Callable[[np.ndarray], bool] | None = None) -> None:
+        self.geometry, self.target_xy, self.wrist_radius_m = geometry, target_xy, wrist_radius_m
+        self.staging_ok = staging_ok
+        self._cache: dict[tuple, float] = {}
+
+    def push_clears(self, footprint: np.ndarray, direction: np.ndarray,
+                    others: list[np.ndarray]) -> bool:
+        """Whether pushing this object alone along direction clears the target.
+
+        Room for the push it needs, and, with ``staging_ok``, a start the wrist can stand at:
+        behind the object's rear face on the line through the target, where the planner
+        stages a clearing push (MotionIntention._decide_push).
+        """
+        need = self._need(footprint, direction)
+        if not np.isfinite(need):
+            return False
+        staging = staging_point(footprint, self.target_xy, direction, self.geometry.clearance_m)
+        if self.staging_ok is not None and not self.staging_ok(staging):
+            return False
+        return all(self._room(footprint, direction, o, need) >= need - 1e-9
+                   for o in [None, *others])
+
+    def layout_clears(self, footprints: list[np.ndarray]) -> bool:
+        """Whether every footprint near the target clears it pushed alone, the others in place."""
+        return all(any(self.push_clears(footprint, d, others)
+                       for d in entrance_side_directions(self.geometry))
+                   for footprint, others in _near(footprints, self.target_xy,
+                                                  self.wrist_radius_m))
+
+    def _need(self, footprint: np.ndarray, direction: np.ndarray) -> float:
+        key = ('need', footprint.tobytes(), direction.tobytes())
+        if key not in self._cache:
+            self._cache[key] = clear_shift(footprint, direction, self.target_xy,
+                                           self.wrist_radius_m, self.geometry, MAX_PUSH_M)
+        return self._cache[key]
+
+    def _room(self, footprint: np.ndarray, direction: np.ndarray, obstacle: np.ndarray | None,
+              cap_m: float) -> float:
+        """Room against the walls (obstacle None) or against one obstacle, up to cap_m."""
+        if obstacle is not None and not _may_meet(footprint, direction, obstacle, cap_m):
+            return cap_m
+        key = ('room', footprint.tobytes(), direction.tobytes(),
+               None if obstacle is None else obstacle.tobytes(), cap_m)
+        if key not in self._cache:
+            self._cache[key] = room_along(footprint, direction,
+                                          [] if obstacle is None else [obstacle],
+                                          self.geometry, cap_m)
+        return self._cache[key]
+
+
+def _may_meet(footprint: np.ndarray, direction: np.ndarray, obstacle: np.ndarray,
+              cap_m: float) -> bool:
+    """Whether the obstacle's box overlaps the box the footprint sweeps over cap_m."""
+    swept = np.vstack([footprint, footprint + cap_m * direction])
+    return bool(np.all(obstacle.min(axis=0) <= swept.max(axis=0) + 1e-6)
+                and np.all(swept.min(axis=0) <= obstacle.max(axis=0) + 1e-6))
+
+
+def entrance_side_directions(geometry: PushGeometry) -> np.ndarray:
+    """The push directions from sideways to straight back (none towards the entrance)."""
+    angles = np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions)
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    return directions[directions @ BACK > -1e-9]
 
 
 def single_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float,
@@ -135,14 +210,40 @@ def single_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_
     ``staging_ok(xy)``: whether the wrist can stand where that push starts (ArmReach.allows);
     None: anywhere.
     """
-    for geometry, footprint, others in near_target(scenario, target_xy, wrist_radius_m):
-        angles = np.arange(geometry.directions) * (2.0 * np.pi / geometry.directions)
-        directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
-        if not any(push_clears(footprint, d, others, target_xy, wrist_radius_m, geometry,
-                               staging_ok)
-                   for d in directions[directions @ BACK > -1e-9]):   # sideways to back
-            return False
-    return True
+    rooms = PushRooms(_geometry(scenario), target_xy, wrist_radius_m, staging_ok)
+    return rooms.layout_clears(_footprints(scenario))
+
+
+def two_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: float,
+                     staging_ok: Callable[[np.ndarray], bool] | None = None,
+                     fractions: tuple[float, ...] = (1.0 / 3.0, 2.0 / 3.0, 1.0)) -> bool:
+    """Whether one push of some object first, then single pushes, clear the target.
+
+    The first push moves any one object (a neighbour jamming the host, or a host itself)
+    through its centroid along an entrance-side direction, by each of ``fractions`` of the
+    room it has there, from a staging point the wrist can stand at; after it the cabinet must
+    clear as single_pushes_clear says. Why: what a plan of two pushes (the neighbour first)
+    could win, before anyone builds one; it is a bound, as the arm is assumed to reach each
+    staging point with the other objects in place.
+    """
+    geometry = _geometry(scenario)
+    footprints = _footprints(scenario)
+    rooms = PushRooms(geometry, target_xy, wrist_radius_m, staging_ok)
+    for i, footprint in enumerate(footprints):
+        others = footprints[:i] + footprints[i + 1:]
+        centroid = footprint.mean(axis=0)
+        for d in entrance_side_directions(geometry):
+            room = room_along(footprint, d, others, geometry, MAX_PUSH_M)
+            if room < geometry.step_m:
+                continue
+            start = staging_point(footprint, centroid, d, geometry.clearance_m)
+            if staging_ok is not None and not staging_ok(start):
+                continue
+            for fraction in fractions:
+                moved = footprints[:i] + [footprint + fraction * room * d] + footprints[i + 1:]
+                if rooms.layout_clears(moved):
+                    return True
+    return False
 
 
 def cabinet_class(scenario: Scenario, wrist_radius_m: float) -> str:
@@ -163,17 +264,21 @@ def load_outcomes(paths: list[pathlib.Path], planner: str) -> dict[tuple[str, in
 def report(experiment: str, seeds: range, wrist_radius_m: float,
            outcomes: dict[tuple[str, int], list[bool]],
            target_placement: str = DEFAULT_TARGET_PLACEMENT,
-           reach: ArmReach | None = None) -> str:
+           reach: ArmReach | None = None, two_pushes: bool = False) -> str:
     """Markdown: one row per cabinet outside 'back'/'free' or with a failure, then totals.
 
     With ``reach``, a second verdict: one push at a time clears, each started where the arm
-    can stand.
+    can stand. With ``two_pushes``, where no single push does, a third: two pushes do
+    (two_pushes_clear, seconds a cabinet), started where the arm can stand when ``reach`` is
+    given.
     """
     rows = ['| cabinet | class | one object at a time clears | ... from where the arm reaches '
-            '| episodes (success) |', '|---|---|---|---|---|']
+            '| two pushes clear | episodes (success) |', '|---|---|---|---|---|---|']
     totals: dict[str, list[int]] = {c: [0, 0, 0] for c in CLASSES}   # cabinets, episodes, wins
     blocked = {'no single push clears': [0, 0, 0],       # cabinets, episodes, wins
-               'no single push the arm can start clears': [0, 0, 0]}
+               'no single push the arm can start clears': [0, 0, 0],
+               'no single push the arm can start clears, two pushes do': [0, 0, 0]}
+    judge = None if reach is None else reach.allows
     for condition in conditions(experiment, target_placement):
         if 'scenario_file' in condition.scenario:
             continue
@@ -187,28 +292,33 @@ def report(experiment: str, seeds: range, wrist_radius_m: float,
             total[2] += sum(runs)
             if found not in ('wall', 'neighbour') and all(runs):
                 continue
-            verdicts = ['yes', 'yes']
+            verdicts = ['yes', 'yes', '-']
             if found in ('wall', 'neighbour'):
-                judges = (None, None if reach is None else reach.allows)
-                verdicts = ['yes' if all(single_pushes_clear(
-                    scenario, np.asarray(t[:2], dtype=float), wrist_radius_m, judge)
-                    for t in scenario.targets) else 'no' for judge in judges]
-            if reach is None:
-                verdicts[1] = '-'
-            for verdict, count in zip(verdicts, blocked.values()):
-                if verdict == 'no':
+                targets = [np.asarray(t[:2], dtype=float) for t in scenario.targets]
+                verdicts[:2] = ['yes' if all(single_pushes_clear(
+                    scenario, t, wrist_radius_m, j) for t in targets) else 'no'
+                    for j in (None, judge)]
+                if reach is None:
+                    verdicts[1] = '-'
+                if two_pushes and 'no' in verdicts[:2]:
+                    verdicts[2] = 'yes' if all(two_pushes_clear(
+                        scenario, t, wrist_radius_m, judge) for t in targets) else 'no'
+            counted = (verdicts[0] == 'no', verdicts[1] == 'no',
+                       verdicts[1] == 'no' and verdicts[2] == 'yes')
+            for is_counted, count in zip(counted, blocked.values()):
+                if is_counted:
                     count[0] += 1
                     count[1] += len(runs)
                     count[2] += sum(runs)
             shown = ', '.join('yes' if r else 'no' for r in runs) or '-'
             rows.append(f'| {condition.name} seed {seed} | {found} | {verdicts[0]} | '
-                        f'{verdicts[1]} | {shown} |')
+                        f'{verdicts[1]} | {verdicts[2]} | {shown} |')
     rows += ['', '| class | cabinets | episodes | success |', '|---|---|---|---|']
     for name, (cabinets, episodes, wins) in totals.items():
         rate = f'{wins}/{episodes}' if episodes else '-'
         rows.append(f'| {name} | {cabinets} | {episodes} | {rate} |')
     for name, (cabinets, episodes, wins) in blocked.items():
-        if reach is None and 'arm' in name:
+        if (reach is None and 'arm' in name) or (not two_pushes and 'two' in name):
             continue
         rate = f'{wins}/{episodes}' if episodes else '-'
         rows.append(f'| {name} (of wall, neighbour) | {cabinets} | {episodes} | {rate} |')
@@ -234,6 +344,9 @@ def main(argv: list[str] | None = None) -> int:
                              'staging points (default: the installed paip_bringup.yaml)')
     parser.add_argument('--no-arm-reach', action='store_true',
                         help="skip the verdict with the arm's reach (no PyBullet)")
+    parser.add_argument('--two-pushes', action='store_true',
+                        help='where no single push clears, judge whether two do (one object '
+                             'moved first; minutes for a whole experiment)')
     parser.add_argument('results', nargs='*', type=pathlib.Path,
                         help='episodes.jsonl files or folders of paip experiment')
     args = parser.parse_intermixed_args(argv)   # results may follow the options
@@ -247,7 +360,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f'paip target-clearance: {error}', file=sys.stderr)
         return 2
     sys.stdout.write(report(args.experiment, range(args.seed, args.seed + args.episodes),
-                            args.wrist_radius_m, outcomes, args.target_placement, reach))
+                            args.wrist_radius_m, outcomes, args.target_placement, reach,
+                            args.two_pushes))
     return 0
 
 

@@ -5,7 +5,7 @@ import numpy as np
 
 from paip_bringup.experiments import conditions
 from paip_bringup.target_clearance import (ArmReach, cabinet_class, main, single_pushes_clear,
-                                           target_class)
+                                           target_class, two_pushes_clear)
 from paip_sim_bridge.scenario import GeneratorConfig, ObjectSpec, Scenario, generate
 
 WRIST_M = 0.055
@@ -62,6 +62,23 @@ def test_a_push_whose_start_the_arm_cannot_reach_does_not_count():
     assert not single_pushes_clear(cabinet, target, WRIST_M, forbidden_left_of(0.47).allows)
 
 
+def test_a_box_between_two_boxes_clears_once_a_neighbour_has_moved_aside():
+    # the boxed cabinet above: pushing a side box outwards first leaves the middle box room
+    target = np.array([0.55, 0.53])
+    three = [box(1, 0.55, 0.54), box(2, 0.465, 0.54), box(3, 0.635, 0.54)]
+    boxed = Scenario(objects=three, targets=[[0.55, 0.53, 0.1]])
+    assert two_pushes_clear(boxed, target, WRIST_M)
+    # every push of either plan starts right of x 0.40 (the middle box's right push from 0.45)
+    lo, resolution_m = np.array([0.30, 0.05]), 0.005
+    columns = lo[0] + (np.arange(110) + 0.5) * resolution_m
+    right_forbidden = ArmReach(np.tile(columns > 0.40, (110, 1)), lo, resolution_m)
+    assert not two_pushes_clear(boxed, target, WRIST_M, right_forbidden.allows)
+    # side walls 5 mm from the outer boxes: no first push makes room
+    narrow = Scenario(objects=three, targets=[[0.55, 0.53, 0.1]],
+                      workspace_min_xy=[0.42, 0.05], workspace_max_xy=[0.68, 0.60])
+    assert not two_pushes_clear(narrow, target, WRIST_M)
+
+
 def test_the_worst_target_and_free_targets():
     cabinet = Scenario(objects=[box(1, 0.55, 0.54)],
                        targets=[[0.40, 0.20, 0.1], [0.55, 0.53, 0.1]])
@@ -81,6 +98,7 @@ def test_the_command_counts_successes_per_class(tmp_path, capsys):
               and line.split('|')[1].strip() in ('wall', 'neighbour', 'back', 'free')]
     assert sum(int(c[2]) for c in counts) == 10       # one cabinet per E3 count, 6 to 15
     assert sum(int(c[3]) for c in counts) == 1        # one episode given
+    assert 'two pushes do' not in out                 # the costly verdict only when asked
 
 
 def test_occupied_placement_classes_fewer_cabinets_free():

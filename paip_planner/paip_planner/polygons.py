@@ -11,12 +11,16 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     if len(polygon) < 3:
         return inside
     x, y = points[:, 0], points[:, 1]
-    for (x0, y0), (x1, y1) in zip(np.roll(polygon, 1, axis=0), polygon):
-        crosses = (y0 > y) != (y1 > y)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-        inside ^= crosses & (x < x_at)
-    return inside
+    edge_to = np.asarray(polygon, dtype=float)
+    edge_from = np.roll(edge_to, 1, axis=0)
+    # every edge against every point at once (edges, points): the push chooser calls this
+    # for every sampled shift of every candidate push
+    x0, y0 = edge_from[:, 0, None], edge_from[:, 1, None]
+    x1, y1 = edge_to[:, 0, None], edge_to[:, 1, None]
+    crosses = (y0 > y) != (y1 > y)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
+    return np.logical_xor.reduce(crosses & (x < x_at), axis=0) if len(points) else inside
 
 
 def point_in_polygon(point: np.ndarray, polygon: np.ndarray) -> bool:
