@@ -46,8 +46,8 @@ from paip_bringup.experiments import conditions
 from paip_control.arm_params import arm_clearance_from_params, workspace_from_params
 from paip_planner.grid_geometry import arm_reach_floor
 from paip_planner.polygons import polyline_polygon_distance
-from paip_planner.push_direction import (PushGeometry, clear_shift, room_along,
-                                         staging_point)
+from paip_planner.push_direction import (ROOM_TOLERANCE_M, PushGeometry, clear_shift,
+                                         room_along, staging_point)
 from paip_sim_bridge.scenario import (DEFAULT_TARGET_PLACEMENT, TARGET_PLACEMENTS,
                                       GeneratorConfig, Scenario, generate)
 
@@ -156,7 +156,7 @@ class PushRooms:
         staging = staging_point(footprint, self.target_xy, direction, self.geometry.clearance_m)
         if self.staging_ok is not None and not self.staging_ok(staging):
             return False
-        return all(self._room(footprint, direction, o, need) >= need - 1e-9
+        return all(self._room(footprint, direction, o, need) >= need - ROOM_TOLERANCE_M
                    for o in [None, *others])
 
     def layout_clears(self, footprints: list[np.ndarray]) -> bool:

@@ -24,6 +24,12 @@ from paip_perception.geometry import convex_hull
 from paip_planner.polygons import cells_inside, points_in_polygon, polyline_polygon_distance
 
 
+# A room read as covering a need within this: room_along returns the last free shift as
+# ``shift - step``, a rounding below a need of the same number of steps (15 s21 of E3: a room of
+# 0.99999 cm for a need of 1.0 cm refused a push that clears).
+ROOM_TOLERANCE_M = 1e-9
+
+
 @dataclass(frozen=True)
 class PushGeometry:
     """The cabinet seen by the push chooser (world, m)."""
@@ -295,7 +301,8 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         return min(pooled, room_on_map(view, own, direction, geometry.step_m, cap))
     natural_need = needed(natural)
     natural_room = room(natural, min(natural_need, cap_m) + geometry.step_m)
-    if blocked_cone_rad is None and natural_room >= min(natural_need, cap_m):
+    if (blocked_cone_rad is None
+            and natural_room >= min(natural_need, cap_m) - ROOM_TOLERANCE_M):
         return None
     max_turn = np.inf if blocked_cone_rad is None else float(np.cos(blocked_cone_rad))
     best: tuple[float, PushPlan] | None = None
@@ -318,10 +325,11 @@ def choose_push(object_id: int, footprint: np.ndarray, through: np.ndarray,
         plan = PushPlan(object_id, footprint, direction, staging, free, natural_room,
                         natural=natural)
         rank = -abs(turn) if sideways else turn
-        if free >= need and (best is None or rank > best[0]):
+        enough = free >= need - ROOM_TOLERANCE_M
+        if enough and (best is None or rank > best[0]):
             best = (rank, plan)
         share = free / max(need, 1e-9)
-        verdict = ('enough' if free >= need else
+        verdict = ('enough' if enough else
                    'partial' if share >= partial_share else 'too_little_room')
         tally.candidates.append(Candidate(direction, verdict, need, staging, free))
         if (blocked_cone_rad is not None and share >= partial_share

@@ -71,6 +71,16 @@ def test_box_against_back_wall_is_pushed_sideways_into_the_gap():
     assert plan.staging[0] == pytest.approx(0.55 + 0.03 + GEOMETRY.clearance_m, abs=1e-9)
 
 
+def test_a_room_of_exactly_the_push_it_needs_is_enough():
+    # 2 cm to the back wall, a neighbour tight on the left, the right wall 3 cm away: only the
+    # push right clears, and its room equals its need (room_along rounds it to 2.9999... cm)
+    host, left_neighbour = box(0.79, 0.55), box(0.72, 0.55)
+    plan = choose_push(1, host, np.array([0.79, 0.55]), np.array([0.0, 1.0]),
+                       lambda d: 0.03 if d[0] > 0.99 else float('inf'), [left_neighbour],
+                       GEOMETRY, always)
+    assert plan is not None and plan.direction[0] > 0.99
+
+
 def test_a_sideways_choice_takes_the_direction_square_to_the_natural_way():
     # 7 cm to the back wall, 10 cm needed: the push turning least goes diagonally back, the
     # sideways one straight along the wall, where the unsensed depth cannot fill the room
