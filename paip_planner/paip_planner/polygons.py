@@ -20,7 +20,7 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     crosses = (y0 > y) != (y1 > y)
     with np.errstate(divide='ignore', invalid='ignore'):
         x_at = x0 + (y - y0) * (x1 - x0) / (y1 - y0)
-    return np.logical_xor.reduce(crosses & (x < x_at), axis=0) if len(points) else inside
+    return np.logical_xor.reduce(crosses & (x < x_at), axis=0)
 
 
 def point_in_polygon(point: np.ndarray, polygon: np.ndarray) -> bool:
