@@ -140,6 +140,7 @@ class PushRooms:
                  staging_ok: Callable[[np.ndarray], bool] | None = None) -> None:
         self.geometry, self.target_xy, self.wrist_radius_m = geometry, target_xy, wrist_radius_m
         self.staging_ok = staging_ok
+        self.directions = entrance_side_directions(geometry)
         self._cache: dict[tuple, float] = {}
 
     def push_clears(self, footprint: np.ndarray, direction: np.ndarray,
@@ -161,8 +162,7 @@ class PushRooms:
 
     def layout_clears(self, footprints: list[np.ndarray]) -> bool:
         """Whether every footprint near the target clears it pushed alone, the others in place."""
-        return all(any(self.push_clears(footprint, d, others)
-                       for d in entrance_side_directions(self.geometry))
+        return all(any(self.push_clears(footprint, d, others) for d in self.directions)
                    for footprint, others in _near(footprints, self.target_xy,
                                                   self.wrist_radius_m))
 
@@ -232,7 +232,7 @@ def two_pushes_clear(scenario: Scenario, target_xy: np.ndarray, wrist_radius_m: 
     for i, footprint in enumerate(footprints):
         others = footprints[:i] + footprints[i + 1:]
         centroid = footprint.mean(axis=0)
-        for d in entrance_side_directions(geometry):
+        for d in rooms.directions:
             room = room_along(footprint, d, others, geometry, MAX_PUSH_M)
             if room < geometry.step_m:
                 continue
