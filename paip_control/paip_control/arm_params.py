@@ -98,3 +98,32 @@ def arm_clearance_from_params(p, workspace_lo: np.ndarray, resolution_m: float,
                                   p.arm_clearance_sample_m)
     finally:
         model.close()
+
+
+# Where the body's shadow is measured (fractions of the workspace, x then y): the middle of
+# the cabinet and towards its corners, away from the walls the arm reach layer forbids.
+SHADOW_SAMPLES = ((0.3, 0.4), (0.5, 0.4), (0.7, 0.4), (0.3, 0.7), (0.5, 0.7), (0.7, 0.7))
+
+
+def arm_body_shadow_from_params(p, height_m: float, step_m: float = 0.01) -> np.ndarray:
+    """The arm's body below height_m around the control point: (k, 2) offsets, m.
+
+    The corners of every column ArmClearance.body_shadow finds at SHADOW_SAMPLES (each a
+    step_m square), so that their hull, carried with the control point, covers the body
+    wherever the planner sends it (the shape changes by a centimetre or so across the cabinet
+    at a fixed tool yaw).
+    """
+    lo, hi = workspace_from_params(p)
+    model, q_home = arm_model_from_params(p)
+    try:
+        arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
+                           cabinet_boxes_from_params(p), tilt_rad=p.tool_tilt_rad)
+        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * (step_m / 2.0)
+        columns = []
+        for fx, fy in SHADOW_SAMPLES:
+            goal = (lo[0] + fx * (hi - lo)[0], lo[1] + fy * (hi - lo)[1], p.ee_height_m)
+            columns.append(arm.body_shadow(goal, height_m, step_m))
+        offsets = np.vstack(columns)
+        return (offsets[:, None, :] + corners[None, :, :]).reshape(-1, 2)
+    finally:
+        model.close()

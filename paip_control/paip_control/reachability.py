@@ -129,6 +129,40 @@ class ArmClearance:
                              point=np.asarray(best[5], dtype=float),
                              normal=np.asarray(best[7], dtype=float))
 
+    def body_shadow(self, x_goal: Sequence[float], height_m: float, step_m: float = 0.01,
+                    reach_m: float = 0.15, q_start: np.ndarray | None = None) -> np.ndarray:
+        """Where the arm's body stands below height_m, as offsets from the control point (m).
+
+        The (k, 2) xy offsets of the step_m-wide vertical columns, from the shelf (z = 0) up to
+        height_m, that any arm link enters at the controller's rest posture for x_goal. Why:
+        the planner plans the control point with the wrist's disc (about 5.5 cm) around it,
+        but at the height of the objects the links above the wrist stand out further: 8 to 10
+        cm towards +x and the entrance at the iiwa's default tool yaw (lbr_iiwa_link_5 and
+        _6), and it was those links, 18 to 21 cm up, that pressed the objects in the E3
+        episodes recorded on 2026-12-24 (objects_6 seeds 14 and 16, objects_9 seed 16).
+        """
+        self.model.pose(self.solve(x_goal, q_start))
+        client = self.model.client
+        half = [step_m / 2.0, step_m / 2.0, height_m / 2.0]
+        probe = pybullet.createMultiBody(
+            0.0, pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
+                                               physicsClientId=client),
+            basePosition=[0.0, 0.0, -10.0], physicsClientId=client)
+        try:
+            offsets = np.arange(-reach_m, reach_m + 1e-9, step_m)
+            inside = []
+            for dx in offsets:
+                for dy in offsets:
+                    pybullet.resetBasePositionAndOrientation(
+                        probe, [x_goal[0] + dx, x_goal[1] + dy, height_m / 2.0], [0, 0, 0, 1],
+                        physicsClientId=client)
+                    if pybullet.getClosestPoints(self.model.robot, probe, 0.0,
+                                                 physicsClientId=client):
+                        inside.append((dx, dy))
+        finally:
+            pybullet.removeBody(probe, physicsClientId=client)
+        return np.asarray(inside, dtype=float).reshape(-1, 2)
+
     def posture(self, x_goal: Sequence[float], q_start: np.ndarray | None = None) -> Posture:
         """Solve, then measure what is left of the position error and the clearance."""
         q = self.solve(x_goal, q_start)

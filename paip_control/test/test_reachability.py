@@ -133,3 +133,14 @@ def test_clearance_on_cells_is_the_map_layout(arm):
     assert cell(*ELBOW_ON_WALL[:2]) < 0.0 and cell(*MID_CABINET[:2]) > 0.03
     # rows are y: the back rows (the back panel) are forbidden, the front ones are not
     assert np.all(cells[-1] < 0.01) and cells[2, n // 2] > 0.03
+
+
+def test_the_body_stands_out_of_the_wrist_at_the_height_of_the_objects(arm):
+    # below the wrist's lower half only the wrist is there; up to an E3 object's height the
+    # links above it (lbr_iiwa_link_5 and _6) stand out further, towards +x and the entrance
+    low = arm.body_shadow(MID_CABINET, 0.07)
+    high = arm.body_shadow(MID_CABINET, 0.24)
+    assert len(low) > 0 and np.hypot(*low.T).max() < 0.06
+    assert high[:, 0].max() > 0.08 and high[:, 1].min() < -0.06
+    assert set(map(tuple, np.round(low, 3))) <= set(map(tuple, np.round(high, 3)))
+    assert [0.0, 0.0] in np.round(high, 3).tolist()     # the control point's own column

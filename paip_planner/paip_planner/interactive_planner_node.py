@@ -20,6 +20,8 @@ from paip_msgs.msg import ObjectArray, PlannerStats
 
 from paip_bringup.node_main import run_node
 from paip_bringup.params import ParameterError, ParamSpec
+from paip_control.arm_params import arm_body_shadow_from_params
+from paip_perception.geometry import convex_hull
 from paip_planner import grid_geometry as gg
 from paip_planner.motion_intent import (MODE_NAMES, MOTION, PERCEPTION, UNREACHABLE, Intent,
                                         MotionIntention, StagingConfig)
@@ -126,6 +128,13 @@ PARAMS = (
               'this deep along the arm\'s way (the skin often senses only the front face), '
               'm; 0: the footprint as sensed.',
               min=0.0, max=0.3),
+    ParamSpec('body_shadow_height_m', 0.0,
+              'With a re-aiming mode on, the way round an object to a staging point keeps the '
+              'arm\'s body from the shelf up to this height off the object, not only the '
+              'wrist: the links above the wrist stand 8 to 10 cm out of it at the height of '
+              'the objects (paip_control.reachability, ArmClearance.body_shadow), m; 0: the '
+              'wrist alone, as before; 0.24: the tallest E3 object.',
+              min=0.0, max=1.0),
     ParamSpec('perception_push_m', 0.04,
               'Free translation a perception push needs beyond the object, m.',
               min=0.0, max=0.3),
@@ -184,9 +193,22 @@ class InteractivePlannerNode(PlannerNodeBase):
         if not (self.p.push_staging or self.p.host_push_staging or self.p.jam_recovery):
             return None
         try:
-            return StagingConfig.from_params(self.p, self.workspace_lo, self.workspace_hi)
+            return StagingConfig.from_params(self.p, self.workspace_lo, self.workspace_hi,
+                                             self._body_shadow())
         except ValueError as error:
             raise ParameterError(str(error)) from None
+
+    def _body_shadow(self) -> np.ndarray | None:
+        """The arm's body below body_shadow_height_m around the control point, measured once."""
+        if self.p.body_shadow_height_m <= 0.0:
+            return None
+        shadow = convex_hull(arm_body_shadow_from_params(self.p, self.p.body_shadow_height_m))
+        lo, hi = shadow.min(axis=0) * 100.0, shadow.max(axis=0) * 100.0
+        self.get_logger().info(
+            f'arm body below {self.p.body_shadow_height_m:.2f} m: x {lo[0]:+.1f} to '
+            f'{hi[0]:+.1f} cm, y {lo[1]:+.1f} to {hi[1]:+.1f} cm around the control point; '
+            'the way round an object to a staging point keeps all of it off the object')
+        return shadow
 
     # --- inputs (executor thread): store the latest good value ----------------------------
     def _unknown_cost(self) -> float:

@@ -68,7 +68,8 @@ import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
 from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, PushRefusals,
-                                         choose_push, clear_shift, likely_extent, unit)
+                                         backed_off, choose_push, clear_shift, likely_extent,
+                                         unit, where_body_meets)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -107,13 +108,17 @@ class StagingConfig:
     holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
     reconsider_s: float = 0.5         # a perceived host's clearing push chosen again this often
     object_min_depth_m: float = 0.05  # going round, a footprint counts this deep (likely_extent)
+    body_shadow: np.ndarray | None = None   # the arm's body, offsets from the control point
 
     @classmethod
-    def from_params(cls, p, workspace_lo: np.ndarray, workspace_hi: np.ndarray) -> StagingConfig:
+    def from_params(cls, p, workspace_lo: np.ndarray, workspace_hi: np.ndarray,
+                    body_shadow: np.ndarray | None = None) -> StagingConfig:
         """The interactive planner's config from its parameters (attributes of ``p``).
 
         One place for the node and the offline scripts (scripts/push_choice_of_bag.py), so a
         bag is judged with the pushes the node would have chosen. ValueError on a bad theta_max.
+        ``body_shadow``: the arm's body around the control point (body_shadow_height_m), which
+        the caller measures on the arm model; None: the wrist alone.
         """
         if len(p.theta_max) != 3 or min(p.theta_max) <= 0.0:
             raise ValueError("parameter 'theta_max' refused: three positive values expected")
@@ -127,7 +132,8 @@ class StagingConfig:
                    jam_recovery=p.jam_recovery,
                    theta_max=tuple(float(v) for v in p.theta_max),
                    # recordings from before object_min_depth_m went round the sensed footprint
-                   object_min_depth_m=getattr(p, 'object_min_depth_m', 0.0))
+                   object_min_depth_m=getattr(p, 'object_min_depth_m', 0.0),
+                   body_shadow=body_shadow)
 
 
 def held_by_friction_only(obj: PoolObject, theta_max: tuple[float, float, float]) -> bool:
@@ -437,14 +443,28 @@ class MotionIntention:
                       f'{push.natural_room_m * 100:.1f} cm the way the arm came',
                       staging=True, avoid=push.avoid)
 
-    def _going_round(self, push: PushPlan) -> np.ndarray:
-        """What the way to a staging point avoids: the object's likely extent.
+    def _going_round(self, push: PushPlan, staging_ok) -> PushPlan:
+        """The push with what the way to its staging point avoids: the object's likely extent.
 
         The footprint carried on along the arm's way (push_direction.likely_extent), unless
-        that covers the staging point itself (a push back towards the arm).
+        that covers the staging point itself (a push back towards the arm). With the arm's body
+        shadow known, the way keeps the whole body off that extent (where_body_meets) and the
+        push starts where the body is clear of it, further back on the same line, as long as
+        that staging point is still reachable. Why: going round a host, the links above the
+        wrist pressed it onto the back wall before the sideways push began (E3 objects_6 seed
+        16, 2026-12-24: lbr_iiwa_link_6 at 10.9 N, 19 cm up, the box 6 cm back by then).
         """
-        extent = likely_extent(push.footprint, push.natural, self.staging.object_min_depth_m)
-        return push.footprint if point_in_polygon(push.staging, extent) else extent
+        cfg = self.staging
+        extent = likely_extent(push.footprint, push.natural, cfg.object_min_depth_m)
+        if point_in_polygon(push.staging, extent):
+            return replace(push, avoid=push.footprint)
+        if cfg.body_shadow is not None and len(cfg.body_shadow) >= 3:
+            kept_off = where_body_meets(extent, cfg.body_shadow)
+            staging = backed_off(push.staging, push.direction, kept_off, cfg.geometry.step_m,
+                                 cfg.max_push_m)
+            if staging is not None and staging_ok(staging):
+                return replace(push, staging=staging, avoid=kept_off)
+        return replace(push, avoid=extent)
 
     def _choice_due(self, key: tuple[int, str, bool], now_s: float | None) -> bool:
         """Whether to choose a push for (id, purpose, settled) now.
@@ -637,7 +657,7 @@ class MotionIntention:
             return False
         if clearing:
             plan = replace(plan, push_end=task_target.copy())
-        plan = replace(plan, avoid=self._going_round(plan))   # once, not every cycle
+        plan = self._going_round(plan, ctx.staging_ok)   # once, not every cycle
         self._push, self._push_purpose, self._push_phase = plan, purpose, 'staging'
         self._push_since_s = ctx.now_s
         self.staging_version += 1

@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from paip_perception.geometry import convex_hull
-from paip_planner.polygons import cells_inside, points_in_polygon, polyline_polygon_distance
+from paip_planner.polygons import (cells_inside, point_in_polygon, points_in_polygon,
+                                   polyline_polygon_distance)
 
 
 # A room read as covering a need within this: room_along returns the last free shift as
@@ -192,6 +193,31 @@ def likely_extent(footprint: np.ndarray, away: np.ndarray | None,
     if depth >= min_depth_m:
         return footprint
     return convex_hull(np.vstack([footprint, footprint + (min_depth_m - depth) * direction]))
+
+
+def where_body_meets(polygon: np.ndarray, body_shadow: np.ndarray) -> np.ndarray:
+    """The control points at which the arm's body overlaps a convex polygon (world, m).
+
+    ``body_shadow``: the body below the objects' height as offsets from the control point (a
+    convex polygon, the arm's ``body_shadow``). The answer is their Minkowski difference, the
+    hull of every vertex of one minus every vertex of the other: a planner that keeps the
+    control point out of it keeps the whole body off the polygon, not only the wrist.
+    """
+    return convex_hull((polygon[:, None, :] - body_shadow[None, :, :]).reshape(-1, 2))
+
+
+def backed_off(point: np.ndarray, direction: np.ndarray, region: np.ndarray, step_m: float,
+               max_m: float) -> np.ndarray | None:
+    """The point moved back against direction until out of region (None: not within max_m).
+
+    Where a push may start once the body, not only the wrist, has to be clear of the object
+    before it: the same push line, started further back.
+    """
+    for back in np.arange(0.0, max_m + 1e-9, step_m):
+        candidate = point - back * direction
+        if not point_in_polygon(candidate, region):
+            return candidate
+    return None
 
 
 def unit(vector: np.ndarray) -> np.ndarray | None:

@@ -5,8 +5,9 @@ import pytest
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
 from paip_planner.polygons import point_in_polygon
-from paip_planner.push_direction import (OccupancyView, PushGeometry, PushRefusals, choose_push,
-                                         likely_extent, room_along, room_on_map)
+from paip_planner.push_direction import (OccupancyView, PushGeometry, PushRefusals, backed_off,
+                                         choose_push, likely_extent, room_along, room_on_map,
+                                         where_body_meets)
 
 LO, HI = np.array([0.30, 0.05]), np.array([0.85, 0.60])
 GEOMETRY = PushGeometry(LO, HI)
@@ -532,3 +533,53 @@ def test_after_a_jam_the_push_with_most_of_its_room_is_taken_when_none_has_all()
     # less than 60 % of the need: pressing on is left to the episode budget
     assert choose_push(1, host, np.array([0.55, 0.40]), back, need(0.10), walls, GEOMETRY,
                        left_staging, blocked_cone_rad=np.pi / 3.0) is None
+
+
+def test_where_the_body_meets_a_polygon_is_where_it_overlaps_it():
+    rng = np.random.default_rng(0)
+    square = box(0.55, 0.40, 0.04)
+    shadow = np.array([[-0.07, -0.09], [0.10, -0.09], [0.10, 0.07], [-0.07, 0.07]])
+    kept_off = where_body_meets(square, shadow)
+    for point in rng.uniform([0.30, 0.15], [0.80, 0.65], size=(400, 2)):
+        body = shadow + point
+        overlaps = (body[:, 0].min() < square[:, 0].max() and body[:, 0].max() > square[:, 0].min()
+                    and body[:, 1].min() < square[:, 1].max()
+                    and body[:, 1].max() > square[:, 1].min())
+        assert point_in_polygon(point, kept_off) == overlaps
+
+
+def test_a_push_backed_off_starts_on_its_line_where_it_is_out_of_the_region():
+    region = box(0.50, 0.40, 0.05)
+    start = backed_off(np.array([0.52, 0.40]), np.array([1.0, 0.0]), region, 0.005, 0.15)
+    assert start[1] == pytest.approx(0.40) and 0.445 <= start[0] < 0.45
+    assert backed_off(np.array([0.52, 0.40]), np.array([1.0, 0.0]), region, 0.005, 0.05) is None
+    outside = np.array([0.60, 0.40])
+    assert np.array_equal(backed_off(outside, np.array([1.0, 0.0]), region, 0.005, 0.1), outside)
+
+
+def test_going_round_a_host_keeps_the_arms_body_off_it_not_only_the_wrist():
+    # the sliver of the test above, with the arm's body of the iiwa (8 to 10 cm out of the
+    # wrist towards +x and the entrance): the way round keeps all of it off the likely extent
+    shadow = np.array([[-0.075, -0.095], [0.105, -0.095], [0.105, 0.075], [-0.075, 0.075]])
+    target, ee = np.array([0.55, 0.55]), np.array([0.55, 0.40])
+    sliver = np.array([[0.51, 0.52], [0.59, 0.52], [0.59, 0.53], [0.51, 0.53]])
+    host = PoolObject(3, UNMODELLED, np.array([0.55, 0.525]), sliver)
+    wrist_only = host_only_intention().update(target, np.array([ee, target]), [host], ee, 0.0,
+                                              always)
+    body = MotionIntention(t_conf=0.5, perception_timeout_s=30.0,
+                           staging=StagingConfig(GEOMETRY, proactive=False, proactive_host=True,
+                                                 jam_recovery=False, body_shadow=shadow))
+    intent = body.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    assert intent.staging and intent.object_id == 3
+    extent = likely_extent(sliver, target - ee, 0.05)
+    beside = np.array([0.42, 0.55])     # the wrist 9 cm left of the box, the links on it
+    assert not point_in_polygon(beside, wrist_only.avoid)
+    assert point_in_polygon(beside, intent.avoid)
+    at_staging = shadow + intent.target
+    assert not any(point_in_polygon(p, at_staging) for p in extent)
+    assert not any(point_in_polygon(p, extent) for p in at_staging)
+    # the same push line, started further back
+    direction = (target - intent.target) / np.linalg.norm(target - intent.target)
+    wrist_direction = (target - wrist_only.target) / np.linalg.norm(target - wrist_only.target)
+    assert direction @ wrist_direction == pytest.approx(1.0)
+    assert np.linalg.norm(target - intent.target) > np.linalg.norm(target - wrist_only.target)
