@@ -62,8 +62,10 @@
     push_clearance_m: 0.06        # staging point this far behind the object's rear face
     object_min_depth_m: 0.05      # going round, a footprint counts at least this deep along
     #                               the arm's way (the skin often senses the front face only)
-    body_shadow_height_m: 0.0     # re-aiming: the way round an object keeps the arm's body
-    #                               up to this height off it, not only the wrist (0: the wrist)
+    # re-aiming: the way round an object keeps the arm's body up to this height off it, not
+    # only the wrist (0: the wrist). Off: with host_push_staging, 19 of the 27 E3 `wall`
+    # cabinets against 21 without it (docs/results/e3_wall_cabinets)
+    body_shadow_height_m: 0.0
     perception_push_m: 0.04       # room a perception push needs
     wrist_radius_m: 0.055         # an object holding the task target must move this past it
     staging_tolerance_m: 0.015    # staging point reached within this distance

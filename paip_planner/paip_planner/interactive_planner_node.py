@@ -133,7 +133,9 @@ PARAMS = (
               'arm\'s body from the shelf up to this height off the object, not only the '
               'wrist: the links above the wrist stand 8 to 10 cm out of it at the height of '
               'the objects (paip_control.reachability, ArmClearance.body_shadow), m; 0: the '
-              'wrist alone, as before; 0.24: the tallest E3 object.',
+              'wrist alone; 0.24: the tallest E3 object. Off: with host_push_staging, 19 of '
+              'the 27 E3 cabinets one sideways push clears against 21 without it '
+              '(docs/results/e3_wall_cabinets).',
               min=0.0, max=1.0),
     ParamSpec('perception_push_m', 0.04,
               'Free translation a perception push needs beyond the object, m.',
