@@ -335,3 +335,41 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph,
     else:
         got = intents.wait_for(1, timeout=20.0, predicate=lambda m: m.mode == 2)
         assert 'inside inoperable object 3' in got[-1].reason
+
+
+@pytest.mark.parametrize('body_shadow_height_m', [0.0, 0.24])
+def test_going_round_a_host_keeps_the_measured_body_off_it(ros_graph, body_shadow_height_m):
+    """A host box 1 cm off the back wall, the target at its centre: host re-aiming goes round
+    it to push it along the wall. With the arm's body measured up to 24 cm (the links above
+    the wrist stand 10 cm out of it towards +x) the push starts further back on the same line
+    than the wrist alone needs (6 cm behind the box's rear face)."""
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
+    pool_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
+    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
+    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
+    ros_graph.start_executable('paip_planner', 'interactive_planner',
+                               params={'use_sim_time': False, 'host_push_staging': True,
+                                       'body_shadow_height_m': body_shadow_height_m,
+                                       **SYNTHETIC})
+    for topic in ('/paip/cost_map', '/paip/objects', '/paip/ee_odom', '/paip/goal'):
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    centre = ORIGIN + np.array([50.5, 92.5]) * RES          # 1.1 cm off the back wall
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[87:98, 45:56] = 50                                 # the host, 6 cm square
+    map_pub.publish(cost_map_msg(grid))
+    pool = ObjectArray()
+    pool.header.frame_id = 'world'
+    pool.objects.append(box_object(3, 0, centre, half_m=0.03))
+    pool_pub.publish(pool)
+    odom_pub.publish(odom_at(centre - np.array([0.0, 0.16])))
+    goal_pub.publish(goal_at(centre))
+    got = intents.wait_for(1, timeout=20.0,
+                           predicate=lambda m: m.reason.startswith('going round object 3'))
+    staging = np.array([got[-1].target.x, got[-1].target.y])
+    assert staging[1] == pytest.approx(centre[1], abs=1e-6)     # along the wall
+    behind_m = float(np.linalg.norm(staging - centre))
+    if body_shadow_height_m == 0.0:
+        assert behind_m == pytest.approx(0.03 + 0.06, abs=0.005)
+    else:
+        assert behind_m > 0.03 + 0.09
