@@ -109,9 +109,12 @@ def arm_body_shadow_from_params(p, height_m: float, step_m: float = 0.01) -> np.
     """The arm's body below height_m around the control point: (k, 2) offsets, m.
 
     The corners of every column ArmClearance.body_shadow finds at SHADOW_SAMPLES (each a
-    step_m square), so that their hull, carried with the control point, covers the body
-    wherever the planner sends it (the shape changes by a centimetre or so across the cabinet
-    at a fixed tool yaw).
+    step_m square), so that their hull is carried with the control point as one shape. At the
+    default tool yaw and 24 cm its x extent is the same everywhere (-7 to +10 cm, column
+    centres), but its y extent grows with depth, the forearm trailing towards the base: -8 cm
+    behind the control point at mid-depth, -10 to -12 cm at the back (y = 0.52 to 0.55 m),
+    +9 cm ahead near the entrance (2026-12-24). The samples, at 40 and 70 % of the depth, give
+    -9.5 to +7.5 cm; a shadow per depth would be exact where the hull is not.
     """
     lo, hi = workspace_from_params(p)
     model, q_home = arm_model_from_params(p)
