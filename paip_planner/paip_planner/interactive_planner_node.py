@@ -205,6 +205,11 @@ class InteractivePlannerNode(PlannerNodeBase):
         if self.p.body_shadow_height_m <= 0.0:
             return None
         shadow = convex_hull(arm_body_shadow_from_params(self.p, self.p.body_shadow_height_m))
+        if len(shadow) < 3:   # no sample in reach: an arm that cannot stand in the cabinet
+            self.get_logger().warn(
+                'arm body: no posture in reach at the sample points; the way round an object '
+                'keeps the wrist alone off it (body_shadow_height_m ignored)')
+            return None
         lo, hi = shadow.min(axis=0) * 100.0, shadow.max(axis=0) * 100.0
         self.get_logger().info(
             f'arm body below {self.p.body_shadow_height_m:.2f} m: x {lo[0]:+.1f} to '
