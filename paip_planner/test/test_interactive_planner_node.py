@@ -296,21 +296,28 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
         model.close()
 
 
+def started_with_pool(ros_graph, params: dict):
+    """The planner on wall-clock time with these parameters on a synthetic map, its inputs
+    matched: (intent subscription, map, pool, end-effector and goal publishers)."""
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
+    pubs = (ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED),
+            ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED),
+            ros_graph.publisher(Odometry, '/paip/ee_odom'),
+            ros_graph.publisher(PointStamped, '/paip/goal'))
+    ros_graph.start_executable('paip_planner', 'interactive_planner',
+                               params={'use_sim_time': False, **params, **SYNTHETIC})
+    for topic in ('/paip/cost_map', '/paip/objects', '/paip/ee_odom', '/paip/goal'):
+        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    return (intents, *pubs)
+
+
 @pytest.mark.parametrize('jam_recovery', [True, False])
 def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph, jam_recovery):
     """The task target inside an object the arm's push has just proven inoperable (stall: f at
     theta_max): with jam recovery the arm goes round it to push it another way, without it
     the target is given up at once."""
-    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
-    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
-    pool_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
-    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
-    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
-    ros_graph.start_executable('paip_planner', 'interactive_planner',
-                               params={'use_sim_time': False, 'jam_recovery': jam_recovery,
-                                       **SYNTHETIC})
-    for topic in ('/paip/cost_map', '/paip/objects', '/paip/ee_odom', '/paip/goal'):
-        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(
+        ros_graph, {'jam_recovery': jam_recovery})
     centre = ORIGIN + np.array([60.5, 50.5]) * RES
     grid = np.zeros((N, N), dtype=np.int16)
     grid[45:56, 55:66] = 100                                # the host, 6 cm square
@@ -343,17 +350,8 @@ def test_going_round_a_host_keeps_the_measured_body_off_it(ros_graph, body_shado
     it to push it along the wall. With the arm's body measured up to 24 cm (the links above
     the wrist stand 10 cm out of it towards +x) the push starts further back on the same line
     than the wrist alone needs (6 cm behind the box's rear face)."""
-    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
-    map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
-    pool_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
-    odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
-    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
-    ros_graph.start_executable('paip_planner', 'interactive_planner',
-                               params={'use_sim_time': False, 'host_push_staging': True,
-                                       'body_shadow_height_m': body_shadow_height_m,
-                                       **SYNTHETIC})
-    for topic in ('/paip/cost_map', '/paip/objects', '/paip/ee_odom', '/paip/goal'):
-        ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
+    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(
+        ros_graph, {'host_push_staging': True, 'body_shadow_height_m': body_shadow_height_m})
     centre = ORIGIN + np.array([50.5, 92.5]) * RES          # 1.1 cm off the back wall
     grid = np.zeros((N, N), dtype=np.int16)
     grid[87:98, 45:56] = 50                                 # the host, 6 cm square
