@@ -6,6 +6,9 @@ the same rows under the same names and build the model with the same function.
 """
 from __future__ import annotations
 
+from contextlib import contextmanager
+from typing import Iterator
+
 import numpy as np
 
 from paip_bringup.params import ParameterError, ParamSpec
@@ -90,12 +93,22 @@ def arm_clearance_from_params(p, workspace_lo: np.ndarray, resolution_m: float,
     tools that judge where the wrist can stand (``paip target-clearance``), so both see the
     same arm.
     """
-    model, q_home = arm_model_from_params(p)
-    try:
-        arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
-                           cabinet_boxes_from_params(p), tilt_rad=p.tool_tilt_rad)
+    with arm_clearance_of_params(p) as arm:
         return clearance_on_cells(arm, workspace_lo, resolution_m, cells, p.ee_height_m,
                                   p.arm_clearance_sample_m)
+
+
+@contextmanager
+def arm_clearance_of_params(p) -> Iterator[ArmClearance]:
+    """ArmClearance on a private arm model built from ``p``, closed on leaving.
+
+    The tool held as the controller holds it (down, its yaw at home, ``tool_tilt_rad``) and
+    the cabinet of the parameters: one arm for every offline measure of it.
+    """
+    model, q_home = arm_model_from_params(p)
+    try:
+        yield ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
+                           cabinet_boxes_from_params(p), tilt_rad=p.tool_tilt_rad)
     finally:
         model.close()
 
@@ -117,16 +130,10 @@ def arm_body_shadow_from_params(p, height_m: float, step_m: float = 0.01) -> np.
     -9.5 to +7.5 cm; a shadow per depth would be exact where the hull is not.
     """
     lo, hi = workspace_from_params(p)
-    model, q_home = arm_model_from_params(p)
-    try:
-        arm = ArmClearance(model, q_home, yaw_of_down_rotation(model.pose(q_home)[1]),
-                           cabinet_boxes_from_params(p), tilt_rad=p.tool_tilt_rad)
-        corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * (step_m / 2.0)
-        columns = []
-        for fx, fy in SHADOW_SAMPLES:
-            goal = (lo[0] + fx * (hi - lo)[0], lo[1] + fy * (hi - lo)[1], p.ee_height_m)
-            columns.append(arm.body_shadow(goal, height_m, step_m))
-        offsets = np.vstack(columns)
-        return (offsets[:, None, :] + corners[None, :, :]).reshape(-1, 2)
-    finally:
-        model.close()
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * (step_m / 2.0)
+    with arm_clearance_of_params(p) as arm:
+        offsets = np.vstack([
+            arm.body_shadow((lo[0] + fx * (hi - lo)[0], lo[1] + fy * (hi - lo)[1],
+                             p.ee_height_m), height_m, step_m)
+            for fx, fy in SHADOW_SAMPLES])
+    return (offsets[:, None, :] + corners[None, :, :]).reshape(-1, 2)

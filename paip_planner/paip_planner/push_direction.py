@@ -21,8 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from paip_perception.geometry import convex_hull
-from paip_planner.polygons import (cells_inside, point_in_polygon, points_in_polygon,
-                                   polyline_polygon_distance)
+from paip_planner.polygons import cells_inside, points_in_polygon, polyline_polygon_distance
 
 
 # A room read as covering a need within this: room_along returns the last free shift as
@@ -213,11 +212,9 @@ def backed_off(point: np.ndarray, direction: np.ndarray, region: np.ndarray, ste
     Where a push may start once the body, not only the wrist, has to be clear of the object
     before it: the same push line, started further back.
     """
-    for back in np.arange(0.0, max_m + 1e-9, step_m):
-        candidate = point - back * direction
-        if not point_in_polygon(candidate, region):
-            return candidate
-    return None
+    candidates = point - np.arange(0.0, max_m + 1e-9, step_m)[:, None] * direction
+    outside = ~points_in_polygon(candidates, region)
+    return candidates[int(np.argmax(outside))] if outside.any() else None
 
 
 def unit(vector: np.ndarray) -> np.ndarray | None:
