@@ -49,6 +49,11 @@
     # sideways push clears against 19, fewer of those needing more than one push
     # (docs/results/e3_wall_cabinets)
     host_push_staging: false
+    # the hosts' clearing push re-aimed only once they are perceived: their perception push
+    # goes the way the arm comes, and ends once the cost map shows less than
+    # perception_room_margin_m of room ahead of the host (before it jams on the back wall)
+    host_push_after_perception: false
+    perception_room_margin_m: 0.01
     # jam recovery (MotionIntention.recover_jam): held without progress beside the task target,
     # or the target's host found inoperable under the push, go round that object once and push
     # it at least 60 degrees away from the jammed way, straight through the task target and

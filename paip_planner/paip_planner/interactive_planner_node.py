@@ -108,6 +108,16 @@ PARAMS = (
               '103 of 120 with it against 107 (seeds 0 to 5 and 12 to 17); 21 of the 27 '
               'cabinets one sideways push clears against 19, but fewer of those that need '
               'more than one push (docs/results/e3_wall_cabinets).'),
+    ParamSpec('host_push_after_perception', False,
+              'Re-aim the clearing push of the task target\'s host objects (those within '
+              'wrist_radius_m of it) once they are perceived, not before: their perception push '
+              'goes the way the arm comes, and ends, with the wrist at the host, once the cost '
+              'map shows less than perception_room_margin_m of room ahead of it, before it '
+              'jams on the back wall (MotionIntention._host_room_left).'),
+    ParamSpec('perception_room_margin_m', 0.01,
+              'With host_push_after_perception, a host\'s perception push ends once less than '
+              'this free translation is left ahead of it on the cost map, m.',
+              min=0.0, max=0.2),
     ParamSpec('jam_recovery', False,
               'When the arm is held beside the task target (no progress for '
               'progress_time_allowance_s) or the object holding the target is found inoperable '
@@ -192,7 +202,8 @@ class InteractivePlannerNode(PlannerNodeBase):
         self._start(self.p.replan_rate_hz, 'planner')
 
     def _staging_config(self) -> StagingConfig | None:
-        if not (self.p.push_staging or self.p.host_push_staging or self.p.jam_recovery):
+        if not (self.p.push_staging or self.p.host_push_staging
+                or self.p.host_push_after_perception or self.p.jam_recovery):
             return None
         try:
             return StagingConfig.from_params(self.p, self.workspace_lo, self.workspace_hi,

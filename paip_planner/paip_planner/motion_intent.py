@@ -9,8 +9,9 @@ Rules, in order:
    crossing the object's operable cells.
 2. An object being perceived stays the target until it is settled: modelled (state MODELLED,
    or ESTIMATING with Tr(P) <= T_conf), found inoperable, perceived for longer than
-   perception_timeout_s, pushed perception_push_max_m since its perception began, or stalled
-   (below): no flapping between objects while estimating.
+   perception_timeout_s, pushed perception_push_max_m since its perception began, stalled
+   (below), or, re-aiming a host's clearing push once it is perceived, a host out of room
+   (the last paragraph): no flapping between objects while estimating.
 3. Otherwise the first unsettled object (nearest the end effector) whose footprint, grown by a
    margin, touches the current path becomes the target (PERCEPTION).
 
@@ -56,8 +57,12 @@ planner's jam_recovery), the jammed direction is known and excluded. ``proactive
 planner's host_push_staging) re-aims only the pushes of the task target's hosts (the objects
 within the wrist's radius of it): their clearing push, which their perception push becomes
 (``_perceiving``), chosen again while they are perceived until one is taken, square to the way
-the arm comes (``choose_push(sideways=True)``). Every clearing push, re-aimed before or after a
-jam, runs along the line through the task target and ends there.
+the arm comes (``choose_push(sideways=True)``). ``host_after_perception`` (the planner's
+host_push_after_perception) leaves a host's perception push the natural way but ends it, with
+the wrist at the host, once the cost map shows less than ``room_margin_m`` of room ahead of it
+along the push (_host_room_left), and re-aims its clearing push only once it is settled. Every
+clearing push, re-aimed before or after a jam, runs along the line through the task target and
+ends there.
 """
 from __future__ import annotations
 
@@ -67,9 +72,10 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
-from paip_planner.push_direction import (OccupancyView, PushGeometry, PushPlan, PushRefusals,
-                                         backed_off, choose_push, clear_shift, likely_extent,
-                                         unit, where_body_meets)
+from paip_planner.push_direction import (ROOM_TOLERANCE_M, OccupancyView, PushGeometry,
+                                         PushPlan, PushRefusals, backed_off, choose_push,
+                                         clear_shift, likely_extent, room_on_map, unit,
+                                         where_body_meets)
 
 MOTION, PERCEPTION, UNREACHABLE = 0, 1, 2
 UNMODELLED, ESTIMATING, MODELLED = 0, 1, 2
@@ -102,6 +108,8 @@ class StagingConfig:
     max_push_m: float = 0.15          # longest push considered
     proactive: bool = True            # re-aim before pushing (push_staging), not only jams
     proactive_host: bool = False      # ...only the pushes of the task target's host objects
+    host_after_perception: bool = False   # ...only a host's clearing push, once it is perceived
+    room_margin_m: float = 0.01       # ...its perception push ending this short of no room
     jam_recovery: bool = True         # re-aim the push of an object that jammed (recover_jam)
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
@@ -129,6 +137,8 @@ class StagingConfig:
                    p.staging_timeout_s, proactive=p.push_staging,
                    # episodes recorded before host_push_staging existed ran without it
                    proactive_host=getattr(p, 'host_push_staging', False),
+                   host_after_perception=getattr(p, 'host_push_after_perception', False),
+                   room_margin_m=getattr(p, 'perception_room_margin_m', 0.01),
                    jam_recovery=p.jam_recovery,
                    theta_max=tuple(float(v) for v in p.theta_max),
                    # recordings from before object_min_depth_m went round the sensed footprint
@@ -261,7 +271,7 @@ class MotionIntention:
         by_id = {obj.id: obj for obj in objects}
         focus = by_id.get(self.focus_id) if self.focus_id is not None else None
         if focus is not None and not self.settled(focus):
-            self._end_perception_at_limits(focus, now_s, ee_xy)
+            self._end_perception_at_limits(focus, now_s, ee_xy, staged, task_target)
         if focus is not None and not self.settled(focus):
             return self._perceiving(
                 Intent(PERCEPTION, focus.centroid.copy(), focus.id,
@@ -311,9 +321,12 @@ class MotionIntention:
         return self._through_staging(intent, obj, 'perceive', ctx)
 
     def _end_perception_at_limits(self, focus: PoolObject, now_s: float | None,
-                                  ee_xy: np.ndarray | None = None) -> None:
-        """Settle the focus object: perceived too long, pushed far enough, or stalled."""
+                                  ee_xy: np.ndarray | None = None,
+                                  ctx: StagingContext | None = None,
+                                  task_target: np.ndarray | None = None) -> None:
+        """Settle the focus object: perceived too long, pushed far, stalled, or out of room."""
         pushed_m = float(np.linalg.norm(focus.displacement - self._focus_start))
+        room_m = self._host_room_left(focus, ctx, task_target)
         if (now_s is not None and self._focus_since_s is not None
                 and now_s - self._focus_since_s > self.perception_timeout_s):
             why = f'perceived for {now_s - self._focus_since_s:.1f} s'
@@ -322,11 +335,45 @@ class MotionIntention:
         elif self._perception_stalled(focus, now_s, ee_xy):
             why = (f'stalled (Tr(P) fell less than {self.perception_stall_gain:.0%} in '
                    f'{self.perception_stall_s:.1f} s with the wrist at it)')
+        elif room_m is not None and room_m < self.staging.room_margin_m - ROOM_TOLERANCE_M:
+            why = (f'out of room (it holds the task target, and {room_m * 100:.1f} cm on the '
+                   'cost map lie ahead of it along the push)')
         else:
             return
         self._perception_ended.add(focus.id)
         self.perception_note = (f'perception of object {focus.id} ended, {why}: its estimate '
                                 f'(Tr(P) = {focus.trace:.3g}) is used as it is')
+
+    def _host_room_left(self, focus: PoolObject, ctx: StagingContext | None,
+                        task_target: np.ndarray | None) -> float | None:
+        """The room ahead of a host being perceived, on the cost map (None: no such rule).
+
+        With host_after_perception, for an object within the wrist's radius of the task target
+        and the wrist at it (perception_reach_m), the free translation along the perception
+        push (end effector to centroid) on the map, up to room_margin_m and a step. Why: that
+        push carries a host straight back, and in 4 of the 7 E3 ``wall`` cabinets lost again
+        on 3583442 it ran on until the host jammed on the back wall and stalled (9 s16 and 10
+        s14: proven inoperable, UNREACHABLE at once), where no sideways push clears it any
+        more. Stopped short of the wall, the host is settled, and its clearing push is chosen
+        then (_may_reaim), on the footprint its perception has sensed, with none of the
+        detours that choosing it before the first touch costs (host_push_staging: 103 of 120
+        against 107 on E3 seeds 0 to 5 and 12 to 17).
+        """
+        cfg = self.staging
+        if (cfg is None or not cfg.host_after_perception or ctx is None or ctx.view is None
+                or ctx.ee_xy is None or task_target is None or len(focus.footprint) < 3):
+            return None
+        if polyline_polygon_distance(np.asarray(ctx.ee_xy, dtype=float)[None, :],
+                                     focus.footprint) > self.perception_reach_m:
+            return None
+        if all(o.id != focus.id for o in self.near_target(task_target, ctx.objects)):
+            return None
+        direction = unit(focus.centroid - ctx.ee_xy)
+        if direction is None:
+            return None
+        step = cfg.geometry.step_m
+        return room_on_map(ctx.view, ctx.view.object_cells(focus.footprint), direction, step,
+                           cfg.room_margin_m + step)
 
     def _perception_stalled(self, focus: PoolObject, now_s: float | None,
                             ee_xy: np.ndarray | None) -> bool:
@@ -417,7 +464,7 @@ class MotionIntention:
         if self._choice_due(key, ctx.now_s):
             under_way = (self._push is not None and self._push.object_id == obj.id
                          and self._push_purpose == purpose)
-            chosen = (self._may_reaim(purpose) and obj.operable and not under_way
+            chosen = (self._may_reaim(purpose, key[2]) and obj.operable and not under_way
                       and self._decide_push(obj, purpose, ctx, task_target))
             self._push_decided[key] = (ctx.now_s, chosen or under_way)
         push = self._push
@@ -483,9 +530,11 @@ class MotionIntention:
         return (not chosen and purpose == 'clear' and not settled and now_s is not None
                 and then_s is not None and now_s - then_s >= self.staging.reconsider_s)
 
-    def _may_reaim(self, purpose: str) -> bool:
+    def _may_reaim(self, purpose: str, settled: bool) -> bool:
         """Whether a push of this purpose is re-aimed before it starts (not after a jam)."""
-        return self.staging.proactive or (self.staging.proactive_host and purpose == 'clear')
+        cfg = self.staging
+        return cfg.proactive or (purpose == 'clear' and (
+            cfg.proactive_host or (cfg.host_after_perception and settled)))
 
     def _push_intent(self, intent: Intent, obj: PoolObject, push: PushPlan) -> Intent:
         """The push leg of a clearing push, kept to its line (``push_line_from``).

@@ -371,3 +371,28 @@ def test_going_round_a_host_keeps_the_measured_body_off_it(ros_graph, body_shado
         assert behind_m == pytest.approx(0.03 + 0.06, abs=0.005)
     else:
         assert behind_m > 0.03 + 0.09
+
+
+def test_a_host_perceived_to_the_edge_of_its_room_is_then_pushed_along_the_wall(ros_graph):
+    """host_push_after_perception: a host box half a cell off the back wall is perceived the
+    way the arm comes; with the wrist at it and under 1 cm of room on the cost map, that
+    perception ends before the box jams, and the clearing push goes round it instead."""
+    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(
+        ros_graph, {'host_push_after_perception': True})
+    centre = ORIGIN + np.array([50.5, 93.5]) * RES          # 0.55 cm off the back wall
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[88:99, 45:56] = 50                                 # the host, 6 cm square
+    map_pub.publish(cost_map_msg(grid))
+    pool = ObjectArray()
+    pool.header.frame_id = 'world'
+    pool.objects.append(box_object(3, 0, centre, half_m=0.03))
+    pool_pub.publish(pool)
+    odom_pub.publish(odom_at(centre - np.array([0.0, 0.08])))   # 5 cm before its front face
+    goal_pub.publish(goal_at(centre))
+    got = intents.wait_for(1, timeout=20.0,
+                           predicate=lambda m: m.reason.startswith('going round object 3'))
+    seen = intents.snapshot()
+    assert any(m.mode == 1 and m.object_id == 3 for m in seen)  # perceived first
+    staging = np.array([got[-1].target.x, got[-1].target.y])
+    assert staging[1] == pytest.approx(centre[1], abs=1e-6)     # to push it along the wall
+    assert not any(m.mode == 2 for m in seen)                   # never UNREACHABLE

@@ -583,3 +583,64 @@ def test_going_round_a_host_keeps_the_arms_body_off_it_not_only_the_wrist():
     wrist_direction = (target - wrist_only.target) / np.linalg.norm(target - wrist_only.target)
     assert direction @ wrist_direction == pytest.approx(1.0)
     assert np.linalg.norm(target - intent.target) > np.linalg.norm(target - wrist_only.target)
+
+
+def map_of(*footprints: np.ndarray, res: float = 0.005) -> OccupancyView:
+    """The cost map (5 mm cells over the workspace) with the boxes' cells occupied."""
+    occupied = np.zeros((110, 110), dtype=bool)
+    for footprint in footprints:
+        (x0, y0), (x1, y1) = footprint.min(axis=0), footprint.max(axis=0)
+        occupied[int(round((y0 - LO[1]) / res)):int(round((y1 - LO[1]) / res)),
+                 int(round((x0 - LO[0]) / res)):int(round((x1 - LO[0]) / res))] = True
+    return OccupancyView(occupied, LO.copy(), res)
+
+
+def after_perception_intention(host_after_perception: bool = True) -> MotionIntention:
+    return MotionIntention(t_conf=0.5, perception_timeout_s=30.0,
+                           staging=StagingConfig(GEOMETRY, proactive=False,
+                                                 host_after_perception=host_after_perception,
+                                                 jam_recovery=False))
+
+
+def test_a_hosts_perception_push_ends_short_of_the_wall_then_its_clearing_push_goes_round():
+    # a box holding the target, 7 cm off the back wall: perceived straight back, the way the
+    # arm comes, not re-aimed before the first touch
+    mi = after_perception_intention()
+    target, ee = np.array([0.55, 0.53]), np.array([0.55, 0.42])
+    path = np.array([ee, target])
+    host = box(0.55, 0.50)
+    first = mi.update(target, path, [PoolObject(3, UNMODELLED, np.array([0.55, 0.50]), host)],
+                      ee, 0.0, always, map_of(host))
+    assert first.mode == PERCEPTION and first.object_id == 3 and not first.staging
+    # carried 3.5 cm back, 1 cm short of the wall: the push goes on
+    nearer = box(0.55, 0.535)
+    on = mi.update(target, path, [PoolObject(3, 1, np.array([0.55, 0.535]), nearer, 90.0)],
+                   np.array([0.55, 0.47]), 1.0, always, map_of(nearer))
+    assert on.mode == PERCEPTION and on.object_id == 3
+    # 0.5 cm short: the perception ends before the box jams, and its clearing push goes
+    # round it to push it along the wall
+    wall = box(0.55, 0.565)
+    moved = [PoolObject(3, 1, np.array([0.55, 0.565]), wall, 80.0)]
+    ended = mi.update(target, path, moved, np.array([0.55, 0.50]), 2.0, always, map_of(wall))
+    assert 'out of room' in mi.perception_note and mi.settled(moved[0])
+    assert ended.mode == MOTION and ended.staging and ended.object_id == 3
+    assert abs(ended.target[0] - 0.55) > 0.08            # beside the box
+
+
+def test_out_of_room_ends_only_a_hosts_perception_and_only_in_that_mode():
+    wall = box(0.55, 0.565)
+    at_it = np.array([0.55, 0.50])
+    jammed = [PoolObject(3, 1, np.array([0.55, 0.565]), wall, 80.0)]
+    path = np.array([at_it, [0.55, 0.58]])
+    off = after_perception_intention(host_after_perception=False)
+    target = np.array([0.55, 0.53])
+    for mi, task_target in ((off, target), (after_perception_intention(), ELSEWHERE)):
+        mi.update(task_target, path, jammed, at_it, 0.0, always, map_of(wall))
+        intent = mi.update(task_target, path, jammed, at_it, 1.0, always, map_of(wall))
+        assert intent.mode == PERCEPTION and intent.object_id == 3 and not intent.staging
+        assert mi.perception_note == ''
+    # the wrist not yet at the host: its room is no reason to end a perception not begun
+    far = after_perception_intention()
+    away = np.array([0.55, 0.30])
+    far.update(target, np.array([away, target]), jammed, away, 0.0, always, map_of(wall))
+    assert far.perception_note == '' and not far.settled(jammed[0])
