@@ -424,9 +424,8 @@ class InteractivePlannerNode(PlannerNodeBase):
         self._publish_stats(stats, stamp, now_s, grid_stamp)
         self._publish_intent(intent.mode, intent.object_id, intent.reason, intent.target, task,
                              stamp)
-        if self.intention.perception_note:
-            self.get_logger().info(self.intention.perception_note)
-            self.intention.perception_note = ''
+        for note in self.intention.take_notes():
+            self.get_logger().info(note)
         kind = (intent.mode, intent.object_id, intent.staging)
         if kind != getattr(self, '_logged_kind', None):   # a new intent, not a new cycle of it
             self._logged_kind = kind

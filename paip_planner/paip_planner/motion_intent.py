@@ -227,6 +227,13 @@ class MotionIntention:
         self._focus_start = np.zeros(2)   # the focus object's displacement as perception began
         self._perception_ended: set[int] = set()   # by perception_timeout_s or the push length
         self.perception_note = ''   # why the last perception ended early (for the node's log)
+        self.choice_note = ''   # why a perceived host's clearing push was not re-aimed (the log)
+
+    def take_notes(self) -> list[str]:
+        """The notes for the node's log since the last call (each said once), then cleared."""
+        notes = [n for n in (self.perception_note, self.choice_note) if n]
+        self.perception_note = self.choice_note = ''
+        return notes
 
     def is_modelled(self, obj: PoolObject) -> bool:
         """Theta is trusted: the pool says MODELLED, or an estimate has Tr(P) <= T_conf."""
@@ -467,6 +474,12 @@ class MotionIntention:
             chosen = (self._may_reaim(purpose, key[2]) and obj.operable and not under_way
                       and self._decide_push(obj, purpose, ctx, task_target))
             self._push_decided[key] = (ctx.now_s, chosen or under_way)
+            if (key[1:] == ('clear', True) and self._may_reaim('clear', True)
+                    and obj.operable and not (chosen or under_way)):
+                self.choice_note = (
+                    f'object {obj.id}, perceived, keeps the way the arm comes: ' + (
+                        self.push_refusals.describe() if self.push_refusals.candidates
+                        else 'it has room enough'))
         push = self._push
         if push is None or push.object_id != obj.id or self._push_purpose != purpose:
             return intent

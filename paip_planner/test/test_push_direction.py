@@ -622,7 +622,8 @@ def test_a_hosts_perception_push_ends_short_of_the_wall_then_its_clearing_push_g
     wall = box(0.55, 0.565)
     moved = [PoolObject(3, 1, np.array([0.55, 0.565]), wall, 80.0)]
     ended = mi.update(target, path, moved, np.array([0.55, 0.50]), 2.0, always, map_of(wall))
-    assert 'out of room' in mi.perception_note and mi.settled(moved[0])
+    notes = mi.take_notes()
+    assert len(notes) == 1 and 'out of room' in notes[0] and mi.settled(moved[0])
     assert ended.mode == MOTION and ended.staging and ended.object_id == 3
     assert abs(ended.target[0] - 0.55) > 0.08            # beside the box
 
@@ -644,3 +645,28 @@ def test_out_of_room_ends_only_a_hosts_perception_and_only_in_that_mode():
     away = np.array([0.55, 0.30])
     far.update(target, np.array([away, target]), jammed, away, 0.0, always, map_of(wall))
     assert far.perception_note == '' and not far.settled(jammed[0])
+
+
+def test_a_perceived_host_boxed_in_keeps_its_way_and_the_log_says_why():
+    # the host 0.5 cm off the back wall between two neighbours 1 cm away: no direction with
+    # a staging point inside the cabinet has the room that clears the target, so the push
+    # stays the way the arm comes
+    mi = after_perception_intention()
+
+    def inside(xy) -> bool:
+        return bool(np.all(xy >= LO) and np.all(xy <= HI))
+    target, at_it = np.array([0.55, 0.53]), np.array([0.55, 0.50])
+    host, left, right = box(0.55, 0.565), box(0.48, 0.565), box(0.62, 0.565)
+    pool = [PoolObject(3, 1, np.array([0.55, 0.565]), host, 80.0),
+            PoolObject(4, 1, np.array([0.48, 0.565]), left, 80.0),
+            PoolObject(5, 1, np.array([0.62, 0.565]), right, 80.0)]
+    view = map_of(host, left, right)
+    path = np.array([at_it, target])
+    mi.update(target, path, pool, at_it, 0.0, inside, view)
+    intent = mi.update(target, path, pool, at_it, 1.0, inside, view)
+    assert intent.mode == MOTION and not intent.staging
+    notes = mi.take_notes()
+    assert any('out of room' in n for n in notes)
+    assert any(n.startswith('object 3, perceived, keeps the way the arm comes') and
+               'too little room' in n for n in notes)
+    assert mi.take_notes() == []                           # each said once
