@@ -344,24 +344,33 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph,
         assert 'inside inoperable object 3' in got[-1].reason
 
 
+def host_by_the_wall(ros_graph, params: dict, bottom_row: int, ee_before_m: float):
+    """The planner with these parameters, a 6 cm host box from bottom_row of the map up (the
+    back wall at row 100), the target at its centre, the end effector ee_before_m in front of
+    that: (intent subscription, the host's centre)."""
+    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(ros_graph, params)
+    centre = ORIGIN + np.array([50.5, bottom_row + 5.5]) * RES
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[bottom_row:bottom_row + 11, 45:56] = 50
+    map_pub.publish(cost_map_msg(grid))
+    pool = ObjectArray()
+    pool.header.frame_id = 'world'
+    pool.objects.append(box_object(3, 0, centre, half_m=0.03))
+    pool_pub.publish(pool)
+    odom_pub.publish(odom_at(centre - np.array([0.0, ee_before_m])))
+    goal_pub.publish(goal_at(centre))
+    return intents, centre
+
+
 @pytest.mark.parametrize('body_shadow_height_m', [0.0, 0.24])
 def test_going_round_a_host_keeps_the_measured_body_off_it(ros_graph, body_shadow_height_m):
     """A host box 1 cm off the back wall, the target at its centre: host re-aiming goes round
     it to push it along the wall. With the arm's body measured up to 24 cm (the links above
     the wrist stand 10 cm out of it towards +x) the push starts further back on the same line
     than the wrist alone needs (6 cm behind the box's rear face)."""
-    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(
-        ros_graph, {'host_push_staging': True, 'body_shadow_height_m': body_shadow_height_m})
-    centre = ORIGIN + np.array([50.5, 92.5]) * RES          # 1.1 cm off the back wall
-    grid = np.zeros((N, N), dtype=np.int16)
-    grid[87:98, 45:56] = 50                                 # the host, 6 cm square
-    map_pub.publish(cost_map_msg(grid))
-    pool = ObjectArray()
-    pool.header.frame_id = 'world'
-    pool.objects.append(box_object(3, 0, centre, half_m=0.03))
-    pool_pub.publish(pool)
-    odom_pub.publish(odom_at(centre - np.array([0.0, 0.16])))
-    goal_pub.publish(goal_at(centre))
+    intents, centre = host_by_the_wall(      # 1.1 cm off the back wall
+        ros_graph, {'host_push_staging': True, 'body_shadow_height_m': body_shadow_height_m},
+        87, 0.16)
     got = intents.wait_for(1, timeout=20.0,
                            predicate=lambda m: m.reason.startswith('going round object 3'))
     staging = np.array([got[-1].target.x, got[-1].target.y])
@@ -377,18 +386,8 @@ def test_a_host_perceived_to_the_edge_of_its_room_is_then_pushed_along_the_wall(
     """host_push_after_perception: a host box half a cell off the back wall is perceived the
     way the arm comes; with the wrist at it and under 1 cm of room on the cost map, that
     perception ends before the box jams, and the clearing push goes round it instead."""
-    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(
-        ros_graph, {'host_push_after_perception': True})
-    centre = ORIGIN + np.array([50.5, 93.5]) * RES          # 0.55 cm off the back wall
-    grid = np.zeros((N, N), dtype=np.int16)
-    grid[88:99, 45:56] = 50                                 # the host, 6 cm square
-    map_pub.publish(cost_map_msg(grid))
-    pool = ObjectArray()
-    pool.header.frame_id = 'world'
-    pool.objects.append(box_object(3, 0, centre, half_m=0.03))
-    pool_pub.publish(pool)
-    odom_pub.publish(odom_at(centre - np.array([0.0, 0.08])))   # 5 cm before its front face
-    goal_pub.publish(goal_at(centre))
+    intents, centre = host_by_the_wall(      # 0.55 cm off the back wall, the wrist 5 cm before
+        ros_graph, {'host_push_after_perception': True}, 88, 0.08)
     got = intents.wait_for(1, timeout=20.0,
                            predicate=lambda m: m.reason.startswith('going round object 3'))
     seen = intents.snapshot()
