@@ -333,7 +333,6 @@ class MotionIntention:
                                   task_target: np.ndarray | None = None) -> None:
         """Settle the focus object: perceived too long, pushed far, stalled, or out of room."""
         pushed_m = float(np.linalg.norm(focus.displacement - self._focus_start))
-        room_m = self._host_room_left(focus, ctx, task_target)
         if (now_s is not None and self._focus_since_s is not None
                 and now_s - self._focus_since_s > self.perception_timeout_s):
             why = f'perceived for {now_s - self._focus_since_s:.1f} s'
@@ -342,7 +341,8 @@ class MotionIntention:
         elif self._perception_stalled(focus, now_s, ee_xy):
             why = (f'stalled (Tr(P) fell less than {self.perception_stall_gain:.0%} in '
                    f'{self.perception_stall_s:.1f} s with the wrist at it)')
-        elif room_m is not None and room_m < self.staging.room_margin_m - ROOM_TOLERANCE_M:
+        elif ((room_m := self._host_room_left(focus, ctx, task_target)) is not None
+              and room_m < self.staging.room_margin_m - ROOM_TOLERANCE_M):
             why = (f'out of room (it holds the task target, and {room_m * 100:.1f} cm on the '
                    'cost map lie ahead of it along the push)')
         else:
