@@ -471,11 +471,10 @@ class MotionIntention:
         if self._choice_due(key, ctx.now_s):
             under_way = (self._push is not None and self._push.object_id == obj.id
                          and self._push_purpose == purpose)
-            chosen = (self._may_reaim(purpose, key[2]) and obj.operable and not under_way
-                      and self._decide_push(obj, purpose, ctx, task_target))
+            may = self._may_reaim(purpose, key[2]) and obj.operable and not under_way
+            chosen = may and self._decide_push(obj, purpose, ctx, task_target)
             self._push_decided[key] = (ctx.now_s, chosen or under_way)
-            if (key[1:] == ('clear', True) and self._may_reaim('clear', True)
-                    and obj.operable and not (chosen or under_way)):
+            if may and not chosen and key[1:] == ('clear', True):
                 self.choice_note = (
                     f'object {obj.id}, perceived, keeps the way the arm comes: ' + (
                         self.push_refusals.describe() if self.push_refusals.candidates
