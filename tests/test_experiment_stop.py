@@ -4,20 +4,9 @@ import signal
 import subprocess
 import time
 
+from paip_bringup.testing import processes_naming
+
 PAIP = pathlib.Path(__file__).resolve().parents[1] / 'bin' / 'paip'
-
-
-def _processes_naming(text: str) -> list[int]:
-    """PIDs whose command line contains text (the episode's params file names its folder)."""
-    pids = []
-    for proc in pathlib.Path('/proc').iterdir():
-        try:
-            if proc.name.isdigit() and text in (proc / 'cmdline').read_bytes().decode(
-                    errors='replace'):
-                pids.append(int(proc.name))
-        except OSError:
-            continue        # the process ended while we looked
-    return pids
 
 
 def _wait(predicate, timeout_s: float, what: str, process: subprocess.Popen) -> None:
@@ -38,7 +27,7 @@ def test_sigterm_stops_the_running_episode_s_nodes_and_starts_no_other(tmp_path)
         bridge_log = out / 'episodes' / 'objects_6-seed0' / 'logs' / 'sim_bridge.log'
         _wait(lambda: bridge_log.exists() and 'sim_bridge up' in bridge_log.read_text(),
               180.0, 'the first episode running', experiment)
-        assert len(_processes_naming(str(out / 'episodes'))) == 6   # the loop's six nodes
+        assert len(processes_naming(str(out / 'episodes'))) == 6   # the loop's six nodes
         experiment.send_signal(signal.SIGTERM)
         _, stderr = experiment.communicate(timeout=90.0)
     finally:
@@ -47,5 +36,5 @@ def test_sigterm_stops_the_running_episode_s_nodes_and_starts_no_other(tmp_path)
     assert experiment.returncode == 130, stderr[-2000:]
     assert 'stopped; 0 of 2 episodes' in stderr
     assert 'Traceback' not in stderr
-    assert _processes_naming(str(out / 'episodes')) == []
+    assert processes_naming(str(out / 'episodes')) == []
     assert not (out / 'episodes' / 'objects_6-seed1').exists()

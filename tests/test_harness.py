@@ -1,9 +1,12 @@
 """The harness, the node runtime and the paip command, against real processes and real DDS."""
+import os
 import pathlib
 import signal
 import subprocess
 import sys
+import time
 
+from paip_bringup.testing import processes_naming
 from paip_msgs.msg import MotionIntent
 import pytest
 
@@ -120,3 +123,47 @@ def test_paip_run_starts_an_installed_node(ros_graph):
     assert ticks[-1].clock.sec * 10**9 + ticks[-1].clock.nanosec > 0
     assert bridge.stop(signal.SIGINT) == 0
     assert 'Traceback' not in bridge.output()
+
+
+INNER_TEST = """
+import pathlib
+from paip_msgs.msg import MotionIntent
+
+def test_talker_until_stopped(ros_graph):
+    ros_graph.start_script({talker!r}, params={{'reason': 'inner'}})
+    ros_graph.subscribe(MotionIntent, '/paip/motion_intent').wait_for(timeout=60.0)
+    pathlib.Path({ready!r}).touch()
+    ros_graph.wait_until(lambda: False, 300.0, 'SIGTERM from the outer test')
+"""
+
+
+def test_a_pytest_ended_by_sigterm_stops_the_nodes_its_tests_started(tmp_path):
+    """SIGTERM unwinds through the ros_graph teardown (testing.pytest_configure)."""
+    ready = tmp_path / 'ready'
+    basetemp = tmp_path / 'inner'
+    inner_test_dir = str(basetemp / 'test_talker_until_stopped0')   # the talker's params file
+    (tmp_path / 'test_inner.py').write_text(INNER_TEST.format(talker=str(TALKER),
+                                                              ready=str(ready)))
+    inner = subprocess.Popen(
+        [sys.executable, '-m', 'pytest', '-q', '-p', 'paip_bringup.testing', '-p',
+         'no:cacheprovider', f'--basetemp={basetemp}', '--rootdir', str(tmp_path),
+         str(tmp_path / 'test_inner.py')],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    output = ''
+    try:
+        deadline = time.monotonic() + 120.0
+        while not ready.exists():
+            assert inner.poll() is None, inner.communicate()[0][-3000:]
+            assert time.monotonic() < deadline, 'the inner test never saw its talker'
+            time.sleep(0.1)   # polling a file another process writes, not the graph
+        assert len(processes_naming(inner_test_dir)) == 1        # the talker
+        inner.send_signal(signal.SIGTERM)
+        output, _ = inner.communicate(timeout=60.0)
+    finally:
+        if inner.poll() is None:
+            inner.kill()
+        left = processes_naming(inner_test_dir)
+        for pid in left:      # so that a failure here leaves no node to the tests after it
+            os.kill(pid, signal.SIGKILL)
+    assert 'KeyboardInterrupt' in output, output[-3000:]
+    assert left == [], output[-3000:]

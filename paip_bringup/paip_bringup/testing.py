@@ -50,6 +50,19 @@ def next_domain_candidate() -> int:
     return next(_DOMAIN_CANDIDATES) % 100 + 1
 
 
+def processes_naming(text: str) -> list[int]:
+    """PIDs whose command line contains text (a test's params files name its folder)."""
+    pids = []
+    for proc in pathlib.Path('/proc').iterdir():
+        try:
+            if proc.name.isdigit() and text in (proc / 'cmdline').read_bytes().decode(
+                    errors='replace'):
+                pids.append(int(proc.name))
+        except OSError:
+            continue        # the process ended while we looked
+    return pids
+
+
 def executable_path(package: str, executable: str) -> pathlib.Path:
     """Find an installed executable the way ``ros2 run`` does: <prefix>/lib/<package>/<exe>."""
     try:
@@ -330,6 +343,20 @@ def graph_environment(domain_id: int, log_dir: pathlib.Path) -> dict[str, str]:
         'FASTRTPS_DEFAULT_PROFILES_FILE': str(FAST_DISCOVERY_PROFILE),
         'ROS_LOG_DIR': str(log_dir),
     }
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Take SIGTERM as Ctrl-C, as `paip`'s verbs do (cli.run_project_verb).
+
+    The nodes a test starts run in their own sessions, so only the fixture's teardown stops
+    them. A pytest ended by SIGTERM (``kill``, ``pkill -f pytest``, a job runner's time-out)
+    died without it and left them running: on 2026-12-25 a sim_bridge left so went on
+    publishing in its test's domain, and the next run, taking the domains in the same order,
+    failed test_a_controller_stalled_past_the_time_out_is_back_in_step twice in two runs on
+    its extra joint states. As Ctrl-C, SIGTERM unwinds through the teardowns.
+    """
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, signal.default_int_handler)
 
 
 @pytest.fixture
