@@ -2,19 +2,10 @@
 import pathlib
 import signal
 import subprocess
-import time
 
-from paip_bringup.testing import processes_naming
+from paip_bringup.testing import processes_naming, wait_while_running
 
 PAIP = pathlib.Path(__file__).resolve().parents[1] / 'bin' / 'paip'
-
-
-def _wait(predicate, timeout_s: float, what: str, process: subprocess.Popen) -> None:
-    deadline = time.monotonic() + timeout_s
-    while not predicate():
-        if process.poll() is not None or time.monotonic() > deadline:
-            raise AssertionError(f'{what}: not within {timeout_s} s (rc {process.poll()})')
-        time.sleep(0.2)
 
 
 def test_sigterm_stops_the_running_episode_s_nodes_and_starts_no_other(tmp_path):
@@ -25,8 +16,9 @@ def test_sigterm_stops_the_running_episode_s_nodes_and_starts_no_other(tmp_path)
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         bridge_log = out / 'episodes' / 'objects_6-seed0' / 'logs' / 'sim_bridge.log'
-        _wait(lambda: bridge_log.exists() and 'sim_bridge up' in bridge_log.read_text(),
-              180.0, 'the first episode running', experiment)
+        wait_while_running(
+            lambda: bridge_log.exists() and 'sim_bridge up' in bridge_log.read_text(),
+            180.0, 'the first episode running', experiment)
         assert len(processes_naming(str(out / 'episodes'))) == 6   # the loop's six nodes
         experiment.send_signal(signal.SIGTERM)
         _, stderr = experiment.communicate(timeout=90.0)

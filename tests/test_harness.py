@@ -4,9 +4,8 @@ import pathlib
 import signal
 import subprocess
 import sys
-import time
 
-from paip_bringup.testing import processes_naming
+from paip_bringup.testing import processes_naming, wait_while_running
 from paip_msgs.msg import MotionIntent
 import pytest
 
@@ -151,11 +150,7 @@ def test_a_pytest_ended_by_sigterm_stops_the_nodes_its_tests_started(tmp_path):
         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     output = ''
     try:
-        deadline = time.monotonic() + 120.0
-        while not ready.exists():
-            assert inner.poll() is None, inner.communicate()[0][-3000:]
-            assert time.monotonic() < deadline, 'the inner test never saw its talker'
-            time.sleep(0.1)   # polling a file another process writes, not the graph
+        wait_while_running(ready.exists, 120.0, 'the inner test seeing its talker', inner)
         assert len(processes_naming(inner_test_dir)) == 1        # the talker
         inner.send_signal(signal.SIGTERM)
         output, _ = inner.communicate(timeout=60.0)

@@ -63,6 +63,20 @@ def processes_naming(text: str) -> list[int]:
     return pids
 
 
+def wait_while_running(predicate: Callable[[], bool], timeout_s: float, what: str,
+                       process: subprocess.Popen) -> None:
+    """Poll predicate until it holds; fail if process ends or timeout_s passes first.
+
+    For a test that watches another pytest or a `paip` verb from outside, with no graph of its
+    own to wait on (RosGraph.wait_until is the graph's way).
+    """
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if process.poll() is not None or time.monotonic() > deadline:
+            raise AssertionError(f'{what}: not within {timeout_s} s (rc {process.poll()})')
+        time.sleep(POLL_PERIOD_S)
+
+
 def executable_path(package: str, executable: str) -> pathlib.Path:
     """Find an installed executable the way ``ros2 run`` does: <prefix>/lib/<package>/<exe>."""
     try:
@@ -350,10 +364,10 @@ def pytest_configure(config: pytest.Config) -> None:
 
     The nodes a test starts run in their own sessions, so only the fixture's teardown stops
     them. A pytest ended by SIGTERM (``kill``, ``pkill -f pytest``, a job runner's time-out)
-    died without it and left them running: on 2026-12-25 a sim_bridge left so went on
-    publishing in its test's domain, and the next run, taking the domains in the same order,
-    failed test_a_controller_stalled_past_the_time_out_is_back_in_step twice in two runs on
-    its extra joint states. As Ctrl-C, SIGTERM unwinds through the teardowns.
+    died without it and left them running: on 2026-12-25 a sim_bridge left so kept running
+    in its test's domain, and the next two runs, taking the domains in the same order, both
+    failed that test (test_a_controller_stalled_past_the_time_out_is_back_in_step), which
+    passed again once it was gone. As Ctrl-C, SIGTERM unwinds through the teardowns.
     """
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, signal.default_int_handler)
