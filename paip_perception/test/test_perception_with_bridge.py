@@ -60,7 +60,11 @@ def start_loop(ros_graph, scenario):
         'objects': ros_graph.subscribe(ObjectArray, '/paip/objects', LATCHED),
         'truth': ros_graph.subscribe(ObjectArray, '/paip/sim/ground_truth', LATCHED),
     }
-    ros_graph.wait_for_subscribers('/paip/plan', timeout=60.0)
+    # one plan publisher for every leg and retreat, matched before the first: a publisher made
+    # per call may publish before it has matched the controller, and that plan is lost
+    topics['plan'] = ros_graph.publisher(Path, '/paip/plan')
+    ros_graph.wait_until(lambda: topics['plan'].get_subscription_count() >= 1, 60.0,
+                         'the plan publisher matching the controller')
     ros_graph.wait_for_subscribers('/paip/tactile', count=2, timeout=60.0)
     topics['odom'].wait_for(1, timeout=60.0)
     topics['objects'].wait_for(1, timeout=60.0)
@@ -80,7 +84,7 @@ def push_legs(ros_graph, topics, stop=None, leg_s=1.4, legs=LEG_ENDS_Y):
     20 N against a 300 N/m impedance the EE lags its reference by some 7 cm, and a leg
     started at the EE would throw the reference back and break the contact.
     """
-    pub = ros_graph.publisher(Path, '/paip/plan')
+    pub = topics['plan']
     start_y = topics['odom'].latest.pose.pose.position.y
     for end_y in legs:
         start_t = stamp_s(topics['odom'].latest)
@@ -128,7 +132,7 @@ def push_until_modelled(ros_graph, topics):
 def back_to(ros_graph, topics, y_m):
     """Retreat along -y to y_m: the box springs back after the arm until friction holds it."""
     start_y = topics['odom'].latest.pose.pose.position.y
-    ros_graph.publisher(Path, '/paip/plan').publish(path_msg([(X, start_y), (X, y_m)]))
+    topics['plan'].publish(path_msg([(X, start_y), (X, y_m)]))
     ros_graph.wait_until(lambda: topics['odom'].latest.pose.pose.position.y < y_m + 0.005,
                          240.0, f'the retreat to y = {y_m}')
 
