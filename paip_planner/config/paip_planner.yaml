@@ -61,6 +61,11 @@
     # (scripts/e3_hard_cabinets.sh, 2026-12-16) it acted as designed and solved none, and the
     # full E3 sweep with it on gave 56 of 60, no gain (README, run 14)
     jam_recovery: false
+    # its other half alone (MotionIntention._recover_inoperable_host): the target's host found
+    # inoperable under the push by friction alone (stall or blocked: a jam looks the same) is
+    # pushed once another way before the target is given up; it acts only where the task would
+    # otherwise end UNREACHABLE (in E3 every such verdict is a jam)
+    inoperable_host_recovery: true
     theta_max: [400.0, 400.0, 20.0]  # [k N/m, c N s/m, f N], as paip_perception: jam recovery
     #                                  pushes an inoperable object again only when friction
     #                                  alone (f at the limit) makes it inoperable

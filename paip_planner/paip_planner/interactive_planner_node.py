@@ -126,6 +126,13 @@ PARAMS = (
               'ending there (MotionIntention.recover_jam). Off: on the E3 cabinets it was aimed '
               'at it acted as designed but solved none, and the full E3 sweep with it on gave '
               '56 of 60, no gain (README, run 14). Its log says why it found no push.'),
+    ParamSpec('inoperable_host_recovery', True,
+              'When the object holding the task target is found inoperable under the arm\'s '
+              'push by friction alone (a stall or blocked verdict: a jam looks the same), go '
+              'round it once and push it along a direction at least 60 degrees from that push, '
+              'through the task target, before giving the target up (the half of jam_recovery '
+              'that acts only where the task would otherwise end UNREACHABLE; implied by '
+              'jam_recovery). Off: UNREACHABLE at once, as before 2026-12-25.'),
     ParamSpec('theta_max', [400.0, 400.0, 20.0],
               'Interaction limit [k N/m, c N s/m, f N]; must match paip_perception. Jam '
               'recovery pushes an inoperable object again only when its friction alone reaches '
@@ -203,7 +210,8 @@ class InteractivePlannerNode(PlannerNodeBase):
 
     def _staging_config(self) -> StagingConfig | None:
         if not (self.p.push_staging or self.p.host_push_staging
-                or self.p.host_push_after_perception or self.p.jam_recovery):
+                or self.p.host_push_after_perception or self.p.jam_recovery
+                or self.p.inoperable_host_recovery):
             return None
         try:
             return StagingConfig.from_params(self.p, self.workspace_lo, self.workspace_hi,

@@ -3,8 +3,9 @@
 The memory pool is a plain list of ``PoolObject`` (the node converts paip_msgs/ObjectArray).
 Rules, in order:
 1. The task target inside a modelled inoperable object: UNREACHABLE (with the reason), so the
-   node stops instead of spinning; with jam recovery, first one push of that object along
-   another direction when the arm was the one pushing it (_recover_inoperable_host). Inside an
+   node stops instead of spinning; first (host recovery, on by default) one push of that
+   object along another direction when the arm was the one pushing it and friction alone
+   makes it inoperable (_recover_inoperable_host). Inside an
    operable object it stays a MOTION target: the arm reaches it by pushing, the planner
    crossing the object's operable cells.
 2. An object being perceived stays the target until it is settled: modelled (state MODELLED,
@@ -111,6 +112,7 @@ class StagingConfig:
     host_after_perception: bool = False   # ...only a host's clearing push, once it is perceived
     room_margin_m: float = 0.01       # ...its perception push ending this short of no room
     jam_recovery: bool = True         # re-aim the push of an object that jammed (recover_jam)
+    host_recovery: bool = True        # ...and of the task target's host found inoperable under it
     blocked_cone_rad: float = np.pi / 3.0   # a re-aimed jam turns at least this far, rad
     theta_max: tuple[float, float, float] = (400.0, 400.0, 20.0)   # perception's, [k, c, f]
     holding_margin_m: float = 0.02    # what holds the arm: within wrist_radius_m + this of it
@@ -140,6 +142,9 @@ class StagingConfig:
                    host_after_perception=getattr(p, 'host_push_after_perception', False),
                    room_margin_m=getattr(p, 'perception_room_margin_m', 0.01),
                    jam_recovery=p.jam_recovery,
+                   # recorded before inoperable_host_recovery: it came with jam_recovery
+                   host_recovery=(p.jam_recovery
+                                  or getattr(p, 'inoperable_host_recovery', False)),
                    theta_max=tuple(float(v) for v in p.theta_max),
                    # recordings from before object_min_depth_m went round the sensed footprint
                    object_min_depth_m=getattr(p, 'object_min_depth_m', 0.0),
@@ -274,7 +279,7 @@ class MotionIntention:
                 note = self._host_notes.get(obj.id)
                 return Intent(UNREACHABLE, task_target, obj.id,
                               f'task target lies inside inoperable object {obj.id}'
-                              + (f' (jam recovery: {note})' if note else ''))
+                              + (f' (host recovery: {note})' if note else ''))
         by_id = {obj.id: obj for obj in objects}
         focus = by_id.get(self.focus_id) if self.focus_id is not None else None
         if focus is not None and not self.settled(focus):
@@ -633,9 +638,17 @@ class MotionIntention:
         inoperable 16 N into its first push). The push along another direction is chosen as
         recover_jam does and may cross the object's cells (``through``); a fixed object stays
         put under it, and after it the target is still inside: UNREACHABLE.
+
+        On by default (host_recovery, the planner's inoperable_host_recovery), unlike the rest
+        of jam recovery: it acts only in the cycle that would otherwise end the task
+        UNREACHABLE, so it changes nothing in a task that does not end so, and in the paper's
+        experiments every such verdict is a jam (E3 and E4 hold no inoperable movable object
+        and no target inside a fixed one): on 365a4d4 the E3 losses 13 s20 and 13 s22 ended so
+        after the blocked test held the host, a light box pushed 9 cm, against the back wall
+        at 20 N and against a neighbour at 13 N.
         """
         cfg, push = self.staging, self._push
-        if cfg is None or not cfg.jam_recovery or ctx.ee_xy is None or ctx.staging_ok is None:
+        if cfg is None or not cfg.host_recovery or ctx.ee_xy is None or ctx.staging_ok is None:
             return None
         active = (push is not None and push.object_id == obj.id
                   and self._push_purpose == 'clear')

@@ -311,13 +311,14 @@ def started_with_pool(ros_graph, params: dict):
     return (intents, *pubs)
 
 
-@pytest.mark.parametrize('jam_recovery', [True, False])
-def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph, jam_recovery):
+@pytest.mark.parametrize('params, recovers', [({}, True), ({'jam_recovery': True}, True),
+                                              ({'inoperable_host_recovery': False}, False)])
+def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph, params,
+                                                                     recovers):
     """The task target inside an object the arm's push has just proven inoperable (stall: f at
-    theta_max): with jam recovery the arm goes round it to push it another way, without it
-    the target is given up at once."""
-    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(
-        ros_graph, {'jam_recovery': jam_recovery})
+    theta_max): by default (host recovery) the arm goes round it to push it another way;
+    with host recovery off the target is given up at once."""
+    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(ros_graph, params)
     centre = ORIGIN + np.array([60.5, 50.5]) * RES
     grid = np.zeros((N, N), dtype=np.int16)
     grid[45:56, 55:66] = 100                                # the host, 6 cm square
@@ -331,7 +332,7 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph,
     ee = centre - np.array([0.045, 0.0])                    # the wrist on its left face
     odom_pub.publish(odom_at(ee))
     goal_pub.publish(goal_at(centre))
-    if jam_recovery:
+    if recovers:
         got = intents.wait_for(1, timeout=20.0,
                                predicate=lambda m: m.reason.startswith('going round object 3'))
         assert got[-1].mode == 0                            # MOTION, to a staging point

@@ -1,7 +1,9 @@
 """Push re-aiming: room beyond an object, the chosen direction, and the staging intents."""
 import numpy as np
 import pytest
+from paip_bringup.params import recorded_parameters
 
+from paip_planner.interactive_planner_node import PARAMS as PLANNER_PARAMS
 from paip_planner.motion_intent import (MOTION, PERCEPTION, UNMODELLED, UNREACHABLE,
                                         MotionIntention, PoolObject, StagingConfig)
 from paip_planner.polygons import point_in_polygon
@@ -437,13 +439,39 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way_once():
     assert 'pushed another way once, the target still inside' in held.reason
 
 
+@pytest.mark.parametrize('host_recovery', [True, False])
+def test_host_recovery_acts_without_the_rest_of_jam_recovery(host_recovery):
+    """The host's push another way is its own switch: on (the default) it acts with jam
+    recovery's other half off; off, the target is given up at once."""
+    mi = MotionIntention(t_conf=0.5, staging=StagingConfig(
+        GEOMETRY, proactive=False, jam_recovery=False, host_recovery=host_recovery))
+    target, host, ee = jam_scene()
+    host.operable, host.theta = False, np.array([60.0, 0.0, 20.0])
+    intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, always)
+    if host_recovery:
+        assert intent.mode == MOTION and intent.staging and intent.object_id == 3
+    else:
+        assert intent.mode == UNREACHABLE and 'host recovery' not in intent.reason
+    assert mi.recover_jam(np.array([0.0, 1.0])) is None   # the held-beside half stays off
+
+
+@pytest.mark.parametrize('overrides, jam, host', [
+    ([], False, True),                                   # the node's defaults
+    (['inoperable_host_recovery=false'], False, False),
+    (['inoperable_host_recovery=false', 'jam_recovery=true'], True, True)])
+def test_host_recovery_is_on_by_default_and_implied_by_jam_recovery(overrides, jam, host):
+    p = recorded_parameters(PLANNER_PARAMS, {}, 'interactive_planner', overrides)
+    config = StagingConfig.from_params(p, np.array([0.30, 0.05]), np.array([0.85, 0.60]))
+    assert (config.jam_recovery, config.host_recovery) == (jam, host)
+
+
 def test_a_host_with_no_other_push_is_given_up_saying_so():
     mi = MotionIntention(t_conf=0.5, staging=StagingConfig(GEOMETRY, proactive=False))
     target, host, ee = jam_scene()
     host.operable, host.theta = False, np.array([60.0, 0.0, 20.0])
     intent = mi.update(target, np.array([ee, target]), [host], ee, 0.0, lambda _xy: False)
     assert intent.mode == UNREACHABLE and intent.object_id == 3
-    assert 'jam recovery: no push with room and a reachable staging point' in intent.reason
+    assert 'host recovery: no push with room and a reachable staging point' in intent.reason
     again = mi.update(target, np.array([ee, target]), [host], ee, 0.1, lambda _xy: False)
     assert again.reason == intent.reason     # one verdict, not a new reason every cycle
 
@@ -455,7 +483,7 @@ def test_a_host_found_inoperable_away_from_the_arm_is_given_up_at_once():
     far = np.array([0.40, 0.15])                           # the arm never pushed it
     intent = mi.update(target, np.array([far, target]), [host], far, 0.0, always)
     assert intent.mode == UNREACHABLE and intent.object_id == 3
-    assert 'jam recovery: the arm was not the one pushing it' in intent.reason
+    assert 'host recovery: the arm was not the one pushing it' in intent.reason
 
 
 @pytest.mark.parametrize('theta', [[450.0, 10.0, 2.0], [50.0, 420.0, 20.0], None])
