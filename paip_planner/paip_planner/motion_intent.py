@@ -72,7 +72,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
+from paip_planner.polygons import box_distance, point_in_polygon, polyline_polygon_distance
 from paip_planner.push_direction import (ROOM_TOLERANCE_M, OccupancyView, PushGeometry,
                                          PushPlan, PushRefusals, backed_off, choose_push,
                                          clear_shift, likely_extent, room_on_map, unit,
@@ -326,7 +326,9 @@ class MotionIntention:
         perception push goes on from where it left the arm (the re-aimed way, on the object's
         far side from the staging point).
         """
-        if any(o.id == obj.id for o in self.near_target(task_target, ctx.objects)):
+        pushing_it = self._push is not None and self._push.object_id == obj.id
+        if ((self._reaims_clearing() or pushing_it)
+                and any(o.id == obj.id for o in self.near_target(task_target, ctx.objects))):
             clearing = self._through_staging(intent, obj, 'clear', ctx, task_target)
             if clearing.staging:
                 return clearing
@@ -415,8 +417,19 @@ class MotionIntention:
         push = self._push
         first = (by_id.get(push.object_id)
                  if push is not None and self._push_purpose == 'clear' else None)
-        near = [o for o in self.near_target(task_target, list(by_id.values())) if o is not first]
+        near = ([o for o in self.near_target(task_target, list(by_id.values())) if o is not first]
+                if self._reaims_clearing() else [])
         return ([first] if first is not None else []) + near
+
+    def _reaims_clearing(self) -> bool:
+        """Whether a clearing push may be re-aimed before it starts (_may_reaim, any object).
+
+        Without it only a push under way leads anywhere, and the objects near the target need
+        no look every cycle (host recovery alone, the default, finds its object in update()).
+        """
+        cfg = self.staging
+        return cfg is not None and (cfg.proactive or cfg.proactive_host
+                                    or cfg.host_after_perception)
 
     def planner_verdict(self, intent: Intent, failure_reason: str,
                         now_s: float | None = None) -> Intent:
@@ -745,7 +758,11 @@ class MotionIntention:
         """
         if self.staging is None:
             return []
+        radius = self.staging.wrist_radius_m
+        # the exact distance only where the bounding box is near: this runs every cycle
+        # (50 Hz) over the whole pool whenever a push may be re-aimed
         distance = {o.id: polyline_polygon_distance(task_target[None, :], o.footprint)
-                    for o in objects if len(o.footprint) >= 3}
-        return sorted((o for o in objects if distance.get(o.id, np.inf)
-                       < self.staging.wrist_radius_m), key=lambda o: distance[o.id])
+                    for o in objects if len(o.footprint) >= 3
+                    and box_distance(task_target, o.footprint) < radius}
+        return sorted((o for o in objects if distance.get(o.id, np.inf) < radius),
+                      key=lambda o: distance[o.id])

@@ -36,6 +36,18 @@ def _point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.n
     return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
 
 
+def box_distance(point: np.ndarray, polygon: np.ndarray) -> float:
+    """Distance from a point to the polygon's axis-aligned bounding box.
+
+    A lower bound of the distance to the polygon itself: the exact test is skipped on
+    polygons whose box is already too far.
+    """
+    if len(polygon) == 0:
+        return float('inf')
+    lo, hi = polygon.min(axis=0), polygon.max(axis=0)
+    return float(np.linalg.norm(np.maximum(np.maximum(lo - point, point - hi), 0.0)))
+
+
 def polyline_polygon_distance(path: np.ndarray, polygon: np.ndarray) -> float:
     """Smallest distance between a polyline and a closed polygon (0 when they meet or overlap)."""
     if len(path) == 0 or len(polygon) == 0:

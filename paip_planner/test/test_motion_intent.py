@@ -1,9 +1,11 @@
 """Motion intention: perceive unmodelled objects on the path, then return to the task."""
 import numpy as np
+from hypothesis import given, settings, strategies as st
 
 from paip_planner.motion_intent import (
     ESTIMATING, MODELLED, MOTION, PERCEPTION, UNMODELLED, UNREACHABLE, MotionIntention,
     PoolObject, point_in_polygon, polyline_polygon_distance)
+from paip_planner.polygons import box_distance
 
 TARGET = np.array([0.8, 0.5])
 PATH = np.array([[0.35, 0.10], [0.8, 0.5]])
@@ -31,6 +33,18 @@ def test_geometry_helpers():
     assert polyline_polygon_distance(crossing, square) == 0.0
     assert abs(polyline_polygon_distance(np.array([[0.4, 0.6], [0.6, 0.6]]), square)
                - 0.08) < 1e-9
+
+
+coordinate = st.floats(-1.0, 1.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(coordinate, coordinate), min_size=3, max_size=8),
+       st.tuples(coordinate, coordinate))
+def test_the_bounding_box_distance_never_exceeds_the_polygon_distance(vertices, point):
+    # near_target skips the exact distance wherever the box one is already too far
+    polygon, p = np.array(vertices), np.array(point)
+    assert box_distance(p, polygon) <= polyline_polygon_distance(p[None, :], polygon) + 1e-12
 
 
 def test_no_objects_heads_for_task():
