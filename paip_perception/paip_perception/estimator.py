@@ -110,6 +110,7 @@ class ThetaEstimator:
         self.stalled = False
         self.stall_force_n = 0.0
         self.stall_time_s: float | None = None
+        self.stall_test = ''    # which test proved the stall: 'bound' or 'blocked'
         self.converge_time_s: float | None = None
 
     @property
@@ -219,6 +220,7 @@ class ThetaEstimator:
             return False
         self.stalled = True
         self.stall_time_s = stamp_s
+        self.stall_test = 'bound' if over_bound else 'blocked'
         return True
 
     def _bound_exceeded(self, dx_m: float, dx_dot_m_s: float, force_n: float,

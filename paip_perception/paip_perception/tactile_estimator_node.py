@@ -230,9 +230,27 @@ class TactileEstimatorNode(PaipNode):
         frame, reasons = tactile_frame_of(msg, self.workspace)
         self._warn('tactile', reasons)
         results = self.core.on_tactile(frame)
-        if any(outcome == 'stall' for _, _, outcome in results):
-            self.get_logger().info('object proven inoperable (stall bound): publishing now')
+        stalled = [oid for oid, _, outcome in results if outcome == 'stall']
+        for oid in stalled:
+            self.get_logger().info(self._stall_text(oid))
+        if stalled:
             self.publish()
+
+    def _stall_text(self, object_id: int) -> str:
+        """Which test proved the object inoperable, and how far it had been pushed before.
+
+        Why say so: a blocked verdict on an object pushed several cm is a jam (a wall or a
+        neighbour behind it), a stall bound at the first touch a fixed object; the log is
+        where a user reading an UNREACHABLE looks for the difference.
+        """
+        obj = self.core.pool.objects[object_id]
+        est, cfg = obj.estimator, obj.estimator.config
+        test = (f'stall bound: over k_max dx + c_max dx_dot + {cfg.stall_force_n:g} N for '
+                f'{cfg.stall_samples} frames' if est.stall_test == 'bound' else
+                f'blocked: {cfg.blocked_force_n:g} N or more at rest for '
+                f'{cfg.blocked_samples} frames')
+        return (f'object {object_id} proven inoperable ({test}; {est.stall_force_n:.1f} N, '
+                f'pushed {obj.path_m * 100:.1f} cm since first sensed): publishing now')
 
     def on_proximity(self, msg: ProximityArray) -> None:
         """Rays into the grid and the pool."""

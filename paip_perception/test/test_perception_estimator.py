@@ -85,6 +85,7 @@ def test_fixed_object_flagged_inoperable_before_the_force_limit():
         est.update(xi, vi, fi, ti)
     assert flagged_at is not None and flagged_at < 23.0
     assert est.inoperable and est.modelled and est.cost() == 1.0
+    assert est.stall_test == 'bound'    # the node's log names the test
     assert est.reported_theta()[2] >= est.config.theta_max[2]
 
 
@@ -132,6 +133,7 @@ def test_an_object_that_slid_then_jammed_is_found_blocked():
         assert not est.observe_frame(0.03, 0.0, 10.0, moved_m=0.03)
     assert est.observe_frame(0.03, 0.0, 10.0, moved_m=0.03, stamp_s=5.0)
     assert est.stalled and est.inoperable and est.stall_time_s == 5.0
+    assert est.stall_test == 'blocked'
 
 
 def test_motion_or_a_light_push_is_not_blocked():
