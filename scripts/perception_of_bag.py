@@ -1,7 +1,7 @@
 """Rebuild the memory pool from a recorded episode's skin, offline, and set it against the truth.
 
 Usage: python scripts/perception_of_bag.py BAG [--params FILE] [--set NAME=VALUE ...]
-       [--every-s 5]   (after `source env.sh`; the bag recorded with `paip graph
+       [--every-s 5] [--verdicts]   (after `source env.sh`; the bag recorded with `paip graph
        --record-proximity`, since the pool is built from the e-skin's rays)
 Feeds the bag's /paip/ee_odom, /joint_states, /paip/tactile and /paip/proximity, in the order
 they were recorded, to a PerceptionCore configured as the episode's tactile_estimator was
@@ -11,7 +11,10 @@ number of pool objects and the widest footprint, then per pool object, for the r
 and for the one the node published last: state, samples, operability, the footprint's width
 (its largest corner-to-corner distance) and the true objects whose centres it holds. Written
 to measure how the pool segments touching neighbours (HISTORY, "The footprint behind 9 s5's
-UNREACHABLE"), one configuration against another on the same skin data. The pushes are
+UNREACHABLE"), one configuration against another on the same skin data. --verdicts also
+prints each stall as the rebuilt pool proves it: the test (stall bound or blocked), the force,
+how far the object had been pushed, its theta, and the true objects at it with their extents
+(a jam: a light object pushed several cm, against a wall or a neighbour). The pushes are
 those of the recorded episode, so a rebuilt pool is what the node would have believed, not
 what a loop with that configuration would have done.
 """
@@ -26,8 +29,9 @@ from paip_bringup.params import ParameterError, recorded_parameters
 from paip_bringup.ros_messages import stamp_seconds
 from paip_perception.tactile_estimator_node import (PARAMS, ee_state_of, perception_core,
                                                     proximity_scan_of, tactile_frame_of)
-from paip_planner.polygons import point_in_polygon
+from paip_planner.polygons import point_in_polygon, polyline_polygon_distance
 
+TOUCH_M = 0.01   # --verdicts: the true objects within this of the pool's footprint
 TOPICS = {'/paip/ee_odom', '/joint_states', '/paip/tactile', '/paip/proximity',
           '/paip/objects', '/paip/sim/ground_truth'}
 
@@ -63,6 +67,29 @@ def describe(rows, truth) -> list[str]:
             for oid, state, samples, operable, fp in rows]
 
 
+def extent(footprint: np.ndarray) -> str:
+    """The footprint's bounding box, cm-rounded text."""
+    lo, hi = footprint.min(axis=0), footprint.max(axis=0)
+    return f'x {lo[0]:.3f} to {hi[0]:.3f}, y {lo[1]:.3f} to {hi[1]:.3f} m'
+
+
+def verdict_line(core, oid: int, stamp_s: float, truth) -> str:
+    """One stall of the rebuilt pool, and the true objects within TOUCH_M of its footprint."""
+    obj = core.pool.objects[oid]
+    est, footprint = obj.estimator, obj.footprint()
+    line = (f'{stamp_s:5.1f} s: object {oid} stalled ({est.stall_test}, {est.stall_force_n:.1f} '
+            f'N), pushed {obj.path_m * 100:.1f} cm ({np.linalg.norm(obj.displacement) * 100:.1f}'
+            f' cm net), theta {np.round(est.theta, 1).tolist()}, pool {extent(footprint)}')
+    if truth is None:
+        return line
+    touching = []
+    for o in truth.objects:
+        shape = np.array([[q.x, q.y] for q in o.footprint.points]).reshape(-1, 2)
+        if len(shape) >= 3 and polyline_polygon_distance(shape, footprint) <= TOUCH_M:
+            touching.append(f'{o.id} ({extent(shape)}, theta {np.round(o.theta, 1).tolist()})')
+    return line + '; true objects at it: ' + ('; '.join(touching) or 'none')
+
+
 def main() -> None:
     """Replay the bag into the core and print the comparison."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -72,6 +99,8 @@ def main() -> None:
     parser.add_argument('--set', action='append', default=[], metavar='NAME=VALUE',
                         help='override one tactile_estimator parameter')
     parser.add_argument('--every-s', type=float, default=5.0, help='sim seconds between rows')
+    parser.add_argument('--verdicts', action='store_true',
+                        help='print each stall of the rebuilt pool and the truth beside it')
     args = parser.parse_args()
     p = parameters(args.params or args.bag.parent / 'params.yaml', args.set)
     workspace, core = perception_core(p)
@@ -89,7 +118,10 @@ def main() -> None:
             core.on_joint_state(list(msg.name), list(msg.position), list(msg.velocity),
                                 stamp_seconds(msg.header.stamp))
         elif topic == '/paip/tactile':
-            core.on_tactile(tactile_frame_of(msg, workspace)[0])
+            frame = tactile_frame_of(msg, workspace)[0]
+            for oid, _, outcome in core.on_tactile(frame):
+                if args.verdicts and outcome == 'stall':
+                    print(verdict_line(core, oid, frame.stamp_s, truth))
         else:
             scan, _ = proximity_scan_of(msg, workspace)
             if scan is None:
