@@ -68,7 +68,7 @@ def describe(rows, truth) -> list[str]:
 
 
 def extent(footprint: np.ndarray) -> str:
-    """The footprint's bounding box, cm-rounded text."""
+    """The footprint's bounding box, as text (m, to the mm)."""
     lo, hi = footprint.min(axis=0), footprint.max(axis=0)
     return f'x {lo[0]:.3f} to {hi[0]:.3f}, y {lo[1]:.3f} to {hi[1]:.3f} m'
 
@@ -85,7 +85,8 @@ def verdict_line(core, oid: int, stamp_s: float, truth) -> str:
     touching = []
     for o in truth.objects:
         shape = np.array([[q.x, q.y] for q in o.footprint.points]).reshape(-1, 2)
-        if len(shape) >= 3 and polyline_polygon_distance(shape, footprint) <= TOUCH_M:
+        closed = np.vstack([shape, shape[:1]])   # the outline as a polyline, every edge
+        if len(shape) >= 3 and polyline_polygon_distance(closed, footprint) <= TOUCH_M:
             touching.append(f'{o.id} ({extent(shape)}, theta {np.round(o.theta, 1).tolist()})')
     return line + '; true objects at it: ' + ('; '.join(touching) or 'none')
 
