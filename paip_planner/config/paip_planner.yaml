@@ -33,6 +33,12 @@
     progress_time_allowance_s: 8.0  # ...within this many sim s, or the path ahead is marked no-go
     nogo_ahead_m: 0.03            # the no-go mark lies this far ahead of the held arm
     nogo_radius_m: 0.02           # radius of a no-go mark
+    # held beside the task target (no progress, no jam recovery push): head for a point
+    # side_step_m to one side of the target, square to the push, for side_step_s, then for the
+    # target again; sides alternate, side_steps per task target (progress.SideStep); 0: press on
+    side_step_m: 0.04
+    side_step_s: 3.0
+    side_steps: 4
     switch_improvement: 0.1       # a fresh plan replaces the followed one when J is this much lower
     unreachable_confirm_s: 3.0    # sim s a map-based unreachability proof must hold to give up
     # push re-aiming (push_direction.py): when the way the arm comes leaves the pushed object

@@ -13,6 +13,7 @@ map wakes the worker at once, so map-to-plan latency does not wait for the next 
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 from nav_msgs.msg import OccupancyGrid
@@ -30,7 +31,7 @@ from paip_planner.planner_node_base import (ARM_REACH, EE_HEIGHT, REACH, THROTTL
 from paip_planner.planning_core import Commitment, GridPlanner, choose_path, seed_ompl
 from paip_planner.push_direction import OccupancyView, unit
 from paip_planner.polygons import cells_inside
-from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
+from paip_planner.progress import NoGoMarks, ProgressChecker, SideStep, point_ahead
 from paip_planner.ros_convert import pool_from_msg
 
 PARAMS = (
@@ -88,6 +89,16 @@ PARAMS = (
     ParamSpec('nogo_ahead_m', 0.03, 'How far ahead of the held arm the no-go mark is laid, m.',
               min=0.0, max=0.5),
     ParamSpec('nogo_radius_m', 0.02, 'Radius of a no-go mark, m.', min=0.001, max=0.5),
+    ParamSpec('side_step_m', 0.04,
+              'Held beside the task target (no progress for progress_time_allowance_s, no jam '
+              'recovery push), head for a point this far to one side of the target, square to '
+              'the way the arm pressed, then for the target again (progress.SideStep), m; '
+              '0: off (press on).', min=0.0, max=0.2),
+    ParamSpec('side_step_s', 3.0,
+              'Sim seconds a side step heads for its side point before the target again.',
+              min=0.1, max=60.0),
+    ParamSpec('side_steps', 4, 'Side steps per task target, sides alternating (0: off).',
+              min=0, max=100),
     ParamSpec('switch_improvement', 0.1,
               'A fresh plan replaces the rest of the one being followed only when its cost J is '
               'lower by this fraction (0: always take the fresh plan).', min=0.0, max=1.0),
@@ -201,6 +212,7 @@ class InteractivePlannerNode(PlannerNodeBase):
         self.progress = ProgressChecker(self.p.progress_movement_m,
                                         self.p.progress_time_allowance_s)
         self.nogo = NoGoMarks(self.p.nogo_radius_m / self.frame.resolution_m)
+        self.side_step = SideStep(self.p.side_step_m, self.p.side_step_s, self.p.side_steps)
         self._nogo_task: np.ndarray | None = None
         self.grid: np.ndarray | None = None
         self.occupied: np.ndarray | None = None   # cost map cells above 0 (push re-aiming)
@@ -265,11 +277,13 @@ class InteractivePlannerNode(PlannerNodeBase):
                 self._nogo_task = task.copy()   # marks belong to one task target
                 self.nogo.clear()
                 self.progress.reset()
+                self.side_step.reset()
             t0 = time.perf_counter()
             now_s = self.get_clock().now().nanoseconds * 1e-9
             if self.planner.cost is None:   # the intent judges staging points on a map
                 self.planner.set_map(self.nogo.apply(grid))
-            intent = self._intent(ee, task, objects, now_s, occupied)
+            intent = self._side_stepped(self._intent(ee, task, objects, now_s, occupied), ee,
+                                        now_s)
             version = (grid_version, self.nogo.version, intent.avoid is not None,
                        intent.through is not None, self.intention.staging_version)
             if version != self.planned_version or self.planner.cost is None:
@@ -360,7 +374,7 @@ class InteractivePlannerNode(PlannerNodeBase):
             # and end the task (E3 objects_10 seed 0: unreachable, 1.4 cm from the target);
             # the object in the way has jammed: push it another way, else press on and let
             # the episode budget decide
-            if self._recover_jam(ee, now_s):
+            if self._recover_jam(ee, now_s) or self._step_aside(ee, now_s):
                 return
             note = f' ({self.intention.jam_note})' if self.p.jam_recovery else ''
             self.get_logger().warn(
@@ -388,6 +402,36 @@ class InteractivePlannerNode(PlannerNodeBase):
             f'going round to push it along ({d[0]:.2f}, {d[1]:.2f}), '
             f'{plan.room_m * 100:.1f} cm of room there')
         return True
+
+    def _step_aside(self, ee: np.ndarray, now_s: float) -> bool:
+        """Start a side step beside the held task target (SideStep); True when one began."""
+        def freer(a: np.ndarray, b: np.ndarray) -> bool:
+            start = self.frame.to_cells(ee)
+            return (gg.segment_cost(self.planner.cost, start, self.frame.to_cells(a))[1]
+                    < gg.segment_cost(self.planner.cost, start, self.frame.to_cells(b))[1])
+        goal = self.side_step.start(ee, self._nogo_task, now_s,
+                                    freer if self.planner.cost is not None else None)
+        if goal is None:
+            return False
+        self.last_path = None
+        self.get_logger().warn(
+            f'no progress for {self.p.progress_time_allowance_s:.0f} s beside the task target: '
+            f'stepping aside to ({goal[0]:.3f}, {goal[1]:.3f}), then at the target again '
+            f'(step {self.side_step.steps} of {self.p.side_steps})')
+        return True
+
+    def _side_stepped(self, intent: Intent, ee: np.ndarray, now_s: float) -> Intent:
+        """The intent with a side step's point for the task target while the step is on.
+
+        Only a motion to the task target is turned aside: perceiving an object, a staging point
+        or a push leg keep theirs.
+        """
+        if intent.mode != MOTION or intent.staging or not self.side_step.active(ee, now_s):
+            return intent
+        goal = self.side_step.goal
+        return replace(intent, target=goal.copy(), approach=False,
+                       reason=f'held beside the task target: stepping aside to '
+                              f'({goal[0]:.3f}, {goal[1]:.3f})')
 
     def _time_limit_s(self) -> float:
         """The wall-clock cap of one replan: time_limit_s of sim time at the measured rate."""

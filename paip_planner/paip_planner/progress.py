@@ -88,3 +88,63 @@ class NoGoMarks:
         for c in self.centres:
             out[(cols - c[0]) ** 2 + (rows - c[1]) ** 2 <= self.radius_cells ** 2] = 1.0
         return out
+
+
+@dataclass
+class SideStep:
+    """Held beside the task target: head for a point to one side of it, then for it again.
+
+    Why: held there, the wrist presses the object between it and the target straight into what
+    jams it (the back wall, a neighbour) and the loop presses on until the budget ends: in E3
+    seeds 0 to 11 on 9cccb4d, 6 of the 7 time-outs, 0.9 to 2.9 cm short, pressing at 13 to
+    15 N for the last 30 s (objects_14 and objects_15 seed 5, 2026-12-25: the wrist's
+    lbr_iiwa_link_7 on one object, normal along the push, for 30 s). A step to the side turns
+    the push: the wrist slides along the held face, presses the object off its centre and
+    comes at the target again from that side, so the object is pushed along another direction
+    or turned (Nav2's recoveries after a failed progress check are the model: a short motion
+    of another kind, then the task again). Sides alternate, the first the one the map shows
+    freer; at most ``max_steps`` per task target, then the arm presses on as before.
+    """
+
+    offset_m: float = 0.04        # the side point's distance from the target, square to the push
+    duration_s: float = 3.0       # sim s the side point is headed for before the target again
+    max_steps: int = 4            # side steps per task target (0: off)
+    tolerance_m: float = 0.01     # the side point counts as reached within this
+    goal: np.ndarray | None = None
+    steps: int = 0
+    _since_s: float = 0.0
+    _side: float = 0.0            # +1 / -1: the side of the last step (0: none yet)
+
+    def reset(self) -> None:
+        """A new task target: no step taken yet."""
+        self.goal, self.steps, self._side = None, 0, 0.0
+
+    def start(self, ee: np.ndarray, task: np.ndarray, now_s: float,
+              freer=None) -> np.ndarray | None:
+        """Begin a step; its side point, or None when none is left (or no push is known).
+
+        ``freer(a, b) -> bool``: whether side point a lies freer than b on the map (None: the
+        left of the push first).
+        """
+        push = np.asarray(task, dtype=float) - np.asarray(ee, dtype=float)
+        norm = float(np.linalg.norm(push))
+        if self.steps >= self.max_steps or self.offset_m <= 0.0 or norm < 1e-6:
+            return None
+        square = np.array([-push[1], push[0]]) / norm
+        left, right = task + self.offset_m * square, task - self.offset_m * square
+        if self._side == 0.0:
+            side = -1.0 if freer is not None and freer(right, left) else 1.0
+        else:
+            side = -self._side
+        self._side, self.steps, self._since_s = side, self.steps + 1, now_s
+        self.goal = left if side > 0.0 else right
+        return self.goal.copy()
+
+    def active(self, ee: np.ndarray, now_s: float) -> bool:
+        """Whether the step is still on (its point neither reached nor its time up)."""
+        if self.goal is None:
+            return False
+        if (now_s - self._since_s >= self.duration_s
+                or float(np.linalg.norm(np.asarray(ee) - self.goal)) <= self.tolerance_m):
+            self.goal = None
+        return self.goal is not None
