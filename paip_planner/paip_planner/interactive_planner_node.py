@@ -405,12 +405,18 @@ class InteractivePlannerNode(PlannerNodeBase):
 
     def _step_aside(self, ee: np.ndarray, now_s: float) -> bool:
         """Start a side step beside the held task target (SideStep); True when one began."""
+        if self.planner.cost is None:
+            return False
+        start = self.frame.to_cells(ee)
+
         def freer(a: np.ndarray, b: np.ndarray) -> bool:
-            start = self.frame.to_cells(ee)
             return (gg.segment_cost(self.planner.cost, start, self.frame.to_cells(a))[1]
                     < gg.segment_cost(self.planner.cost, start, self.frame.to_cells(b))[1])
-        goal = self.side_step.start(ee, self._nogo_task, now_s,
-                                    freer if self.planner.cost is not None else None)
+
+        def allowed(xy: np.ndarray) -> bool:
+            return self.planner.reachable(self.planner.nearest_traversable(start),
+                                          self.frame.to_cells(xy))
+        goal = self.side_step.start(ee, self._nogo_task, now_s, freer, allowed)
         if goal is None:
             return False
         self.last_path = None

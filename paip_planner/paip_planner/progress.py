@@ -120,24 +120,29 @@ class SideStep:
         self.goal, self.steps, self._side = None, 0, 0.0
 
     def start(self, ee: np.ndarray, task: np.ndarray, now_s: float,
-              freer=None) -> np.ndarray | None:
+              freer=None, allowed=None) -> np.ndarray | None:
         """Begin a step; its side point, or None when none is left (or no push is known).
 
         ``freer(a, b) -> bool``: whether side point a lies freer than b on the map (None: the
-        left of the push first).
+        left of the push first). ``allowed(point) -> bool``: whether the planner may go there
+        (None: anywhere); a side it may not is passed over for the other.
         """
         push = np.asarray(task, dtype=float) - np.asarray(ee, dtype=float)
         norm = float(np.linalg.norm(push))
         if self.steps >= self.max_steps or self.offset_m <= 0.0 or norm < 1e-6:
             return None
         square = np.array([-push[1], push[0]]) / norm
-        left, right = task + self.offset_m * square, task - self.offset_m * square
+        points = {1.0: task + self.offset_m * square, -1.0: task - self.offset_m * square}
         if self._side == 0.0:
-            side = -1.0 if freer is not None and freer(right, left) else 1.0
+            side = -1.0 if freer is not None and freer(points[-1.0], points[1.0]) else 1.0
         else:
             side = -self._side
+        if allowed is not None and not allowed(points[side]):
+            side = -side
+            if not allowed(points[side]):
+                return None
         self._side, self.steps, self._since_s = side, self.steps + 1, now_s
-        self.goal = left if side > 0.0 else right
+        self.goal = points[side]
         return self.goal.copy()
 
     def active(self, ee: np.ndarray, now_s: float) -> bool:

@@ -7,7 +7,7 @@ from paip_msgs.msg import InteractionObject, MotionIntent, ObjectArray, PlannerS
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from paip_bringup.ros_messages import occupancy_grid_msg
+from paip_bringup.ros_messages import occupancy_grid_msg, stamp_seconds
 from paip_bringup.testing import NODE_START_TIMEOUT_S
 from paip_planner import grid_geometry as gg
 
@@ -396,3 +396,46 @@ def test_a_host_perceived_to_the_edge_of_its_room_is_then_pushed_along_the_wall(
     staging = np.array([got[-1].target.x, got[-1].target.y])
     assert staging[1] == pytest.approx(centre[1], abs=1e-6)     # to push it along the wall
     assert not any(m.mode == 2 for m in seen)                   # never UNREACHABLE
+
+
+@pytest.mark.parametrize('side_step_m', [0.04, 0.0])
+def test_held_beside_the_task_target_the_arm_steps_aside_and_comes_again(ros_graph,
+                                                                        side_step_m):
+    """The wrist held on the face of the operable object holding the task target (no progress
+    for the allowance): it heads for a point side_step_m to one side of the target, square to
+    its push, then for the target again, then for the other side; with side_step_m 0 it only
+    presses on."""
+    params = {'progress_time_allowance_s': 1.0, 'side_step_m': side_step_m,
+              'side_step_s': 1.0, 'side_steps': 2}
+    intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(ros_graph, params)
+    centre = ORIGIN + np.array([60.5, 50.5]) * RES
+    grid = np.zeros((N, N), dtype=np.int16)
+    grid[45:56, 55:66] = 50                                 # the host, 6 cm square, operable
+    map_pub.publish(cost_map_msg(grid))
+    pool = ObjectArray()
+    pool.header.frame_id = 'world'
+    pool.objects.append(box_object(3, 2, centre, half_m=0.03))
+    pool_pub.publish(pool)
+    ee = centre - np.array([0.045, 0.0])                    # held on its left face
+    odom_pub.publish(odom_at(ee))
+    goal_pub.publish(goal_at(centre))
+
+    def stepping(m: MotionIntent) -> bool:
+        return m.reason.startswith('held beside the task target: stepping aside')
+    if side_step_m == 0.0:
+        t0 = stamp_seconds(intents.wait_for(1, timeout=20.0)[0].header.stamp)
+        intents.wait_for(1, timeout=20.0,                   # well past the 1 s allowance
+                         predicate=lambda m: stamp_seconds(m.header.stamp) >= t0 + 3.0)
+        assert not any(stepping(m) for m in intents.messages)
+        return
+    first = intents.wait_for(1, timeout=20.0, predicate=stepping)[-1]
+    side = np.array([first.target.x, first.target.y]) - centre
+    assert np.linalg.norm(side) == pytest.approx(side_step_m, abs=1e-6)
+    assert abs(side[0]) < 1e-6                              # square to the push along +x
+    again = intents.wait_for(1, timeout=20.0, predicate=lambda m: not stepping(m)
+                             and np.allclose([m.target.x, m.target.y], centre))
+    assert again[-1].mode == 0                              # MOTION to the target again
+    second = intents.wait_for(1, timeout=20.0, predicate=lambda m: stepping(m) and
+                              (m.target.y - centre[1]) * side[1] < 0.0)[-1]
+    assert np.hypot(second.target.x - centre[0], second.target.y - centre[1]) == \
+        pytest.approx(side_step_m, abs=1e-6)                # the other side

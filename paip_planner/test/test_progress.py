@@ -1,6 +1,6 @@
 """Progress checking and no-go marks (paip_planner.progress)."""
 import numpy as np
-from paip_planner.progress import NoGoMarks, ProgressChecker, point_ahead
+from paip_planner.progress import NoGoMarks, ProgressChecker, SideStep, point_ahead
 from paip_planner.planning_core import GridPlanner
 
 
@@ -57,3 +57,37 @@ def test_a_mark_that_would_reach_the_target_is_recognised():
     assert marks.covers(np.array([10.0, 10.0]), np.array([12.5, 11.0]))   # 1.4 cm away
     assert marks.covers(np.array([10.0, 10.0]), np.array([14.5, 10.0]))   # its neighbour cell
     assert not marks.covers(np.array([10.0, 10.0]), np.array([16.0, 10.0]))
+
+
+def test_a_side_step_goes_square_to_the_push_the_freer_side_first_then_alternates():
+    step = SideStep(offset_m=0.04, duration_s=3.0, max_steps=3)
+    ee, task = np.array([0.50, 0.36]), np.array([0.50, 0.40])      # pressing along +y
+    right_freer = lambda a, b: a[0] > b[0]                          # noqa: E731 (the map's say)
+    first = step.start(ee, task, 10.0, right_freer)
+    np.testing.assert_allclose(first, [0.54, 0.40])                 # square, the freer side
+    assert step.active(ee, 12.9) and not step.active(ee, 13.0)      # its time is up at 3 s
+    np.testing.assert_allclose(step.start(ee, task, 20.0, right_freer), [0.46, 0.40])
+    assert not step.active(np.array([0.465, 0.40]), 20.5)           # reached: over early
+    np.testing.assert_allclose(step.start(ee, task, 30.0), [0.54, 0.40])
+    assert step.start(ee, task, 40.0) is None                       # max_steps taken
+    step.reset()                                                    # a new task target
+    np.testing.assert_allclose(step.start(ee, task, 50.0), [0.46, 0.40])   # left: no map
+
+
+def test_a_side_the_planner_may_not_go_to_is_passed_over_for_the_other():
+    ee, task = np.array([0.50, 0.36]), np.array([0.50, 0.40])
+    left_only = lambda xy: xy[0] < 0.5                              # noqa: E731 (a wall right)
+    step = SideStep(offset_m=0.04, max_steps=4)
+    right_freer = lambda a, b: a[0] > b[0]                          # noqa: E731
+    np.testing.assert_allclose(step.start(ee, task, 0.0, right_freer, left_only), [0.46, 0.40])
+    np.testing.assert_allclose(step.start(ee, task, 5.0, right_freer, left_only), [0.46, 0.40])
+    assert step.start(ee, task, 9.0, right_freer, lambda xy: False) is None
+    assert step.steps == 2                                          # a refused step is none
+
+
+def test_no_side_step_when_off_or_at_the_target():
+    task = np.array([0.50, 0.40])
+    assert SideStep(offset_m=0.0).start(task - [0.0, 0.02], task, 0.0) is None
+    assert SideStep(max_steps=0).start(task - [0.0, 0.02], task, 0.0) is None
+    assert SideStep().start(task, task, 0.0) is None                # no push to turn
+    assert not SideStep().active(task, 0.0)
