@@ -35,10 +35,12 @@
     nogo_radius_m: 0.02           # radius of a no-go mark
     # held beside the task target (no progress, no jam recovery push): head for a point
     # side_step_m to one side of the target, square to the push, for side_step_s, then for the
-    # target again; sides alternate, side_steps per task target (progress.SideStep); 0: press on
+    # target again; sides alternate, side_steps per task target (progress.SideStep); 0: press on.
+    # Off: with 4, on the 18 E3 cabinets that time out it solved 1 of the 10 it acted in, and E3
+    # seeds 0-5 gave 56 of 60 against 57 without it (docs/results/e3_side_step_df79364)
     side_step_m: 0.04
     side_step_s: 3.0
-    side_steps: 4
+    side_steps: 0
     switch_improvement: 0.1       # a fresh plan replaces the followed one when J is this much lower
     unreachable_confirm_s: 3.0    # sim s a map-based unreachability proof must hold to give up
     # push re-aiming (push_direction.py): when the way the arm comes leaves the pushed object

@@ -97,8 +97,11 @@ PARAMS = (
     ParamSpec('side_step_s', 3.0,
               'Sim seconds a side step heads for its side point before the target again.',
               min=0.1, max=60.0),
-    ParamSpec('side_steps', 4, 'Side steps per task target, sides alternating (0: off).',
-              min=0, max=100),
+    ParamSpec('side_steps', 0,
+              'Side steps per task target, sides alternating; 0 (the default): off, the arm '
+              'presses on. Off: on the 18 E3 cabinets that time out it solved 1 of the 10 it '
+              'acted in, and E3 seeds 0 to 5 with 4 gave 56 of 60 against 57 '
+              '(docs/results/e3_side_step_df79364).', min=0, max=100),
     ParamSpec('switch_improvement', 0.1,
               'A fresh plan replaces the rest of the one being followed only when its cost J is '
               'lower by this fraction (0: always take the fresh plan).', min=0.0, max=1.0),

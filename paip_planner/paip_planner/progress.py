@@ -104,6 +104,8 @@ class SideStep:
     or turned (Nav2's recoveries after a failed progress check are the model: a short motion
     of another kind, then the task again). Sides alternate, the first the one the map shows
     freer; at most ``max_steps`` per task target, then the arm presses on as before.
+    Off in the planner by default (its ``side_steps`` 0): measured, it solved about as many of
+    the held episodes as pressing on does (docs/results/e3_side_step_df79364).
     """
 
     offset_m: float = 0.04        # the side point's distance from the target, square to the push

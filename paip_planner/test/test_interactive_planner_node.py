@@ -398,15 +398,17 @@ def test_a_host_perceived_to_the_edge_of_its_room_is_then_pushed_along_the_wall(
     assert not any(m.mode == 2 for m in seen)                   # never UNREACHABLE
 
 
-@pytest.mark.parametrize('side_step_m', [0.04, 0.0])
+@pytest.mark.parametrize('side_steps', [2, None])
 def test_held_beside_the_task_target_the_arm_steps_aside_and_comes_again(ros_graph,
-                                                                        side_step_m):
+                                                                        side_steps):
     """The wrist held on the face of the operable object holding the task target (no progress
-    for the allowance): it heads for a point side_step_m to one side of the target, square to
-    its push, then for the target again, then for the other side; with side_step_m 0 it only
-    presses on."""
-    params = {'progress_time_allowance_s': 1.0, 'side_step_m': side_step_m,
-              'side_step_s': 1.0, 'side_steps': 2}
+    for the allowance): with side steps on it heads for a point side_step_m (4 cm) to one side
+    of the target, square to its push, then for the target again, then for the other side; by
+    default (off) it only presses on."""
+    side_step_m = 0.04
+    params = {'progress_time_allowance_s': 1.0, 'side_step_s': 1.0}
+    if side_steps is not None:
+        params['side_steps'] = side_steps
     intents, map_pub, pool_pub, odom_pub, goal_pub = started_with_pool(ros_graph, params)
     centre = ORIGIN + np.array([60.5, 50.5]) * RES
     grid = np.zeros((N, N), dtype=np.int16)
@@ -422,7 +424,7 @@ def test_held_beside_the_task_target_the_arm_steps_aside_and_comes_again(ros_gra
 
     def stepping(m: MotionIntent) -> bool:
         return m.reason.startswith('held beside the task target: stepping aside')
-    if side_step_m == 0.0:
+    if side_steps is None:
         t0 = stamp_seconds(intents.wait_for(1, timeout=20.0)[0].header.stamp)
         intents.wait_for(1, timeout=20.0,                   # well past the 1 s allowance
                          predicate=lambda m: stamp_seconds(m.header.stamp) >= t0 + 3.0)
