@@ -35,7 +35,7 @@
     nogo_radius_m: 0.02           # radius of a no-go mark
     # held beside the task target (no progress, no jam recovery push): head for a point
     # side_step_m to one side of the target, square to the push, for side_step_s, then for the
-    # target again; sides alternate, side_steps per task target (progress.SideStep); 0: press on.
+    # target again; sides alternate, side_steps per task target (progress.SideStep; 0: press on).
     # Off: with 4, on the 18 E3 cabinets that time out it solved 1 of the 10 it acted in, and E3
     # seeds 0-5 gave 56 of 60 against 57 without it (docs/results/e3_side_step_df79364)
     side_step_m: 0.04

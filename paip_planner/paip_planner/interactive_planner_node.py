@@ -92,8 +92,8 @@ PARAMS = (
     ParamSpec('side_step_m', 0.04,
               'Held beside the task target (no progress for progress_time_allowance_s, no jam '
               'recovery push), head for a point this far to one side of the target, square to '
-              'the way the arm pressed, then for the target again (progress.SideStep), m; '
-              '0: off (press on).', min=0.0, max=0.2),
+              'the way the arm pressed, then for the target again (progress.SideStep; '
+              'side_steps turns it on), m.', min=0.005, max=0.2),
     ParamSpec('side_step_s', 3.0,
               'Sim seconds a side step heads for its side point before the target again.',
               min=0.1, max=60.0),

@@ -59,10 +59,14 @@ def test_a_mark_that_would_reach_the_target_is_recognised():
     assert not marks.covers(np.array([10.0, 10.0]), np.array([16.0, 10.0]))
 
 
+def right_freer(a: np.ndarray, b: np.ndarray) -> bool:
+    """The map's say in SideStep.start: the side point further right is the freer one."""
+    return a[0] > b[0]
+
+
 def test_a_side_step_goes_square_to_the_push_the_freer_side_first_then_alternates():
     step = SideStep(offset_m=0.04, duration_s=3.0, max_steps=3)
     ee, task = np.array([0.50, 0.36]), np.array([0.50, 0.40])      # pressing along +y
-    right_freer = lambda a, b: a[0] > b[0]                          # noqa: E731 (the map's say)
     first = step.start(ee, task, 10.0, right_freer)
     np.testing.assert_allclose(first, [0.54, 0.40])                 # square, the freer side
     assert step.active(ee, 12.9) and not step.active(ee, 13.0)      # its time is up at 3 s
@@ -76,9 +80,10 @@ def test_a_side_step_goes_square_to_the_push_the_freer_side_first_then_alternate
 
 def test_a_side_the_planner_may_not_go_to_is_passed_over_for_the_other():
     ee, task = np.array([0.50, 0.36]), np.array([0.50, 0.40])
-    left_only = lambda xy: xy[0] < 0.5                              # noqa: E731 (a wall right)
+
+    def left_only(xy: np.ndarray) -> bool:                          # a wall on the right
+        return xy[0] < 0.5
     step = SideStep(offset_m=0.04, max_steps=4)
-    right_freer = lambda a, b: a[0] > b[0]                          # noqa: E731
     np.testing.assert_allclose(step.start(ee, task, 0.0, right_freer, left_only), [0.46, 0.40])
     np.testing.assert_allclose(step.start(ee, task, 5.0, right_freer, left_only), [0.46, 0.40])
     assert step.start(ee, task, 9.0, right_freer, lambda xy: False) is None
