@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from paip_planner.planning_core import path_remainder
+from paip_planner.push_direction import unit
 
 
 @dataclass
@@ -129,11 +130,10 @@ class SideStep:
         left of the push first). ``allowed(point) -> bool``: whether the planner may go there
         (None: anywhere); a side it may not is passed over for the other.
         """
-        push = np.asarray(task, dtype=float) - np.asarray(ee, dtype=float)
-        norm = float(np.linalg.norm(push))
-        if self.steps >= self.max_steps or self.offset_m <= 0.0 or norm < 1e-6:
+        push = unit(np.asarray(task, dtype=float) - np.asarray(ee, dtype=float))
+        if self.steps >= self.max_steps or self.offset_m <= 0.0 or push is None:
             return None
-        square = np.array([-push[1], push[0]]) / norm
+        square = np.array([-push[1], push[0]])
         points = {1.0: task + self.offset_m * square, -1.0: task - self.offset_m * square}
         if self._side == 0.0:
             side = -1.0 if freer is not None and freer(points[-1.0], points[1.0]) else 1.0
