@@ -314,6 +314,27 @@ class RosGraph:
                 raise TimeoutError(self.describe_failure(f'{what} within {timeout} s'))
             time.sleep(POLL_PERIOD_S)
 
+    def publish_until(self, pub: Any, msg: Any, done: Callable[[], bool], timeout: float = 30.0,
+                      what: str = 'an answer') -> None:
+        """Publish ``msg`` (or ``msg()``, a fresh message each time) every 0.2 s until ``done()``.
+
+        The graph showing a subscription does not mean its reader has matched this writer yet:
+        a message sent in between is lost, and so is an answer sent before the node's
+        publisher has matched the test's subscriber. Where a test must know its input
+        arrived, it repeats the exchange. Repeat only what is harmless to repeat (the same
+        plan, a frame that changes no count under test), or pass a callable that makes a
+        fresh message each time (a later stamp: the same stamp again is refused).
+        """
+        deadline = time.monotonic() + timeout
+        while True:
+            pub.publish(msg() if callable(msg) else msg)
+            try:
+                self.wait_until(done, 0.2, what)
+                return
+            except TimeoutError:
+                if time.monotonic() > deadline:
+                    raise
+
     def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 10.0) -> None:
         """Wait until ``count`` subscriptions to ``topic`` are matched in the graph."""
         self.wait_until(lambda: self.node.count_subscribers(topic) >= count, timeout,

@@ -1,4 +1,4 @@
-"""Test-folder set-up: this folder's helper modules (control_sim, ros_helpers) importable.
+"""Test-folder set-up: this folder's helper module (control_sim) importable.
 
 (The installed paip_control itself is made importable by the workspace's conftest.py.)
 """

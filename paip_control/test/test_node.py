@@ -11,7 +11,6 @@ import pytest
 from control_sim import BASE_XYZ, HOME
 from diagnostic_msgs.msg import DiagnosticArray
 from paip_control.kinematics import ArmModel
-from ros_helpers import publish_until
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
@@ -47,8 +46,8 @@ def test_one_command_per_valid_state_and_none_from_garbage(ros_graph):
     # Fresh states until one is answered: the first answers can be lost while the node's
     # command publisher has not yet matched this subscriber (and a repeated stamp is refused).
     stamps = iter(1.0 + i / 240 for i in range(10_000))
-    publish_until(ros_graph, pub, lambda: joint_state(next(stamps)),
-                  lambda: bool(commands.messages))
+    ros_graph.publish_until(pub, lambda: joint_state(next(stamps)),
+                            lambda: bool(commands.messages))
     first = commands.messages[0]
     model = ArmModel(base_xyz=BASE_XYZ)
     try:
@@ -104,7 +103,7 @@ def test_no_joint_states_is_a_start_before_the_first_and_a_fault_after(ros_graph
     assert 'no joint states for over' not in node.output()
     # states flow, then stop: that is a fault, and it warns
     stamps = iter(1.0 + i / 240 for i in range(10_000))
-    publish_until(ros_graph, pub, lambda: joint_state(next(stamps)),
-                  lambda: bool(commands.messages))
+    ros_graph.publish_until(pub, lambda: joint_state(next(stamps)),
+                            lambda: bool(commands.messages))
     ros_graph.wait_until(lambda: 'no joint states for over 1 s' in node.output(), 20.0,
                          'the warning once states stopped')

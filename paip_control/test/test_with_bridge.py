@@ -16,7 +16,6 @@ from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry, Path
 from paip_control.path_follower import project_onto_polyline
 from paip_control.scenarios import bridge_params
-from ros_helpers import publish_until
 
 from paip_msgs.msg import ObjectArray, TactileArray
 
@@ -69,9 +68,9 @@ def run_l_path(ros_graph, topics, sim_seconds):
     pub = ros_graph.publisher(Path, '/paip/plan')
     start = stamp_s(topics['odom'].latest)
     # Again until the controller reports TRACK: the same plan again is a seamless switch.
-    publish_until(ros_graph, pub, path_msg(L_PATH),
-                  lambda: any(controller_status(m).get('state') == 'TRACK'
-                              for m in topics['diag'].messages), what='TRACK')
+    ros_graph.publish_until(pub, path_msg(L_PATH),
+                            lambda: any(controller_status(m).get('state') == 'TRACK'
+                                        for m in topics['diag'].messages), what='TRACK')
 
     def done(_msg):
         odom = topics['odom'].latest

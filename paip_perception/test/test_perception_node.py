@@ -194,8 +194,14 @@ def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph
     prox_pub = ros_graph.publisher(ProximityArray, '/paip/proximity', 100)
     ros_graph.wait_for_subscribers('/paip/proximity', timeout=20.0)
     xs = np.linspace(0.48, 0.52, 12)
+    # frames that see nothing until one is counted: only then is a burst sure to arrive whole
+    stamps = iter(0.001 * (i + 1) for i in range(1000))
+    ros_graph.publish_until(prox_pub, lambda: proximity(next(stamps), xs, 0.40, 0.30),
+                            lambda: any((estimator_values(a) or {}).get('proximity_frames', '0')
+                                        != '0' for a in diagnostics.snapshot()),
+                            what='a proximity frame counted')
     for k in range(5):   # the face 1 mm ahead of every ray, closer than min_range (2 mm)
-        prox_pub.publish(proximity(0.01 * (k + 1), xs, 0.301, 0.30))
+        prox_pub.publish(proximity(1.0 + 0.01 * k, xs, 0.301, 0.30))
 
     def counted(array):
         values = estimator_values(array)
@@ -204,7 +210,7 @@ def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph
     assert 'WARN' not in node.output()
     assert ('proximity: dropped below_min_range' in node.output()) == (log_level == 'debug')
 
-    faulty = proximity(0.1, xs, 0.30, 0.27)
+    faulty = proximity(1.1, xs, 0.30, 0.27)
     faulty.ranges = [-1.0] + list(faulty.ranges[1:])
     prox_pub.publish(faulty)
     ros_graph.wait_until(lambda: 'range_out_of_limits x1' in node.output(), timeout=20.0,
