@@ -5,6 +5,7 @@ force noise 0.2 N): the pool must hold one object, MODELLED, theta within 10 %, 
 must show it. Bad input (NaN, mismatched arrays, out-of-order stamps) must leave the node
 running. The reset service empties the pool.
 """
+import itertools
 import math
 import pathlib
 import time
@@ -156,24 +157,32 @@ def test_diagnostics_count_the_skin_frames_the_stamps_show_missing(ros_graph):
     """60 skin frames at 120 Hz with 7 never sent: /diagnostics says 53 arrived, 7 missed.
 
     The queue is deep enough here that the node itself loses nothing, so the count must be
-    exact; in the loop the same count shows frames the node's queues lost.
+    exact; in the loop the same count shows frames the node's queues lost. The frames before
+    them, on the same 120 Hz clock, are sent until one is counted: any lost before the node's
+    reader matched lie before its first frame, where no gap counts them as missed.
     """
     ros_graph.start_executable('paip_perception', 'tactile_estimator', params_file=CONFIG,
                                params={'input_queue_depth': 1000, 'diagnostics_rate_hz': 5.0})
     diagnostics = ros_graph.subscribe(DiagnosticArray, '/diagnostics')
     tact_pub = ros_graph.publisher(TactileArray, '/paip/tactile', 100)
     ros_graph.wait_for_subscribers('/paip/tactile', timeout=20.0)
+    frame = itertools.count()
+    ros_graph.publish_until(tact_pub, lambda: tactile(1.0 + next(frame) / 120.0, 0.2, None),
+                            lambda: any((estimator_values(a) or {}).get('tactile_frames', '0')
+                                        != '0' for a in diagnostics.snapshot()),
+                            what='a skin frame counted')
+    primes = next(frame)
     lost = {5, 6, 7, 20, 41, 42, 58}
     for i in range(60):
         if i not in lost:
-            tact_pub.publish(tactile(1.0 + i / 120.0, 0.2, None))
+            tact_pub.publish(tactile(1.0 + (primes + i) / 120.0, 0.2, None))
             time.sleep(1.0 / 120.0)
 
     def counted(array):
         values = estimator_values(array)
-        return values is not None and values['tactile_frames'] == '53'
+        return values is not None and values['tactile_frames_missed'] == '7' and (
+            53 < int(values['tactile_frames']) <= 53 + primes)
     values = estimator_values(diagnostics.wait_for(1, timeout=20.0, predicate=counted)[-1])
-    assert values['tactile_frames_missed'] == '7'
     assert values['proximity_frames'] == '0' and values['objects'] == '0'
     warned = [s for a in diagnostics.messages for s in a.status
               if s.name == 'tactile_estimator' and s.message == 'input frames missing']
