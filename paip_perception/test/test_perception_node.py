@@ -153,6 +153,13 @@ def estimator_values(array):
     return None
 
 
+def frames_counted(diagnostics, stream):
+    """A predicate: the node's diagnostics have counted a frame of ``stream`` (its reader is
+    matched, so what the test sends from now on arrives)."""
+    return lambda: any((estimator_values(a) or {}).get(f'{stream}_frames', '0') != '0'
+                       for a in diagnostics.snapshot())
+
+
 def test_diagnostics_count_the_skin_frames_the_stamps_show_missing(ros_graph):
     """60 skin frames at 120 Hz with 7 never sent: /diagnostics says 53 arrived, 7 missed.
 
@@ -168,9 +175,7 @@ def test_diagnostics_count_the_skin_frames_the_stamps_show_missing(ros_graph):
     ros_graph.wait_for_subscribers('/paip/tactile', timeout=20.0)
     frame = itertools.count()
     ros_graph.publish_until(tact_pub, lambda: tactile(1.0 + next(frame) / 120.0, 0.2, None),
-                            lambda: any((estimator_values(a) or {}).get('tactile_frames', '0')
-                                        != '0' for a in diagnostics.snapshot()),
-                            what='a skin frame counted')
+                            frames_counted(diagnostics, 'tactile'), what='a skin frame counted')
     primes = next(frame)
     lost = {5, 6, 7, 20, 41, 42, 58}
     for i in range(60):
@@ -206,8 +211,7 @@ def test_too_close_readings_are_counted_quietly_and_faulty_ones_warned(ros_graph
     # frames that see nothing until one is counted: only then is a burst sure to arrive whole
     stamps = iter(0.001 * (i + 1) for i in range(1000))
     ros_graph.publish_until(prox_pub, lambda: proximity(next(stamps), xs, 0.40, 0.30),
-                            lambda: any((estimator_values(a) or {}).get('proximity_frames', '0')
-                                        != '0' for a in diagnostics.snapshot()),
+                            frames_counted(diagnostics, 'proximity'),
                             what='a proximity frame counted')
     for k in range(5):   # the face 1 mm ahead of every ray, closer than min_range (2 mm)
         prox_pub.publish(proximity(1.0 + 0.01 * k, xs, 0.301, 0.30))
