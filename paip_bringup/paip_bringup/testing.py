@@ -335,6 +335,17 @@ class RosGraph:
                 if time.monotonic() > deadline:
                     raise
 
+    def stream(self, pub: Any, msg: Any, period_s: float = 0.05) -> Any:
+        """Publish ``msg`` (or ``msg()``) every ``period_s`` from the probe node; the timer.
+
+        For the inputs that are streams in the real graph (/clock, the bridge's ee_odom): a
+        test that sends such a topic once races the reader's match (publish_until), a stream
+        has no first message to lose. ``msg()`` may read state the test changes (where the end
+        effector is now); ``timer.cancel()`` ends the stream.
+        """
+        return self.node.create_timer(
+            period_s, lambda: pub.publish(msg() if callable(msg) else msg))
+
     def wait_for_subscribers(self, topic: str, count: int = 1, timeout: float = 10.0) -> None:
         """Wait until ``count`` subscriptions to ``topic`` are matched in the graph."""
         self.wait_until(lambda: self.node.count_subscribers(topic) >= count, timeout,
@@ -368,6 +379,38 @@ class RosGraph:
         self.node.destroy_node()
         self.context.try_shutdown()
         self._spinner.join(timeout=5.0)
+
+
+def odom_at(xy: Sequence[float]) -> Any:
+    """An end-effector state (nav_msgs/Odometry) at world xy, as the bridge's ee_odom."""
+    from nav_msgs.msg import Odometry
+    msg = Odometry()
+    msg.pose.pose.position.x, msg.pose.pose.position.y = float(xy[0]), float(xy[1])
+    return msg
+
+
+def goal_at(xy: Sequence[float]) -> Any:
+    """A task target (geometry_msgs/PointStamped) at world xy."""
+    from geometry_msgs.msg import PointStamped
+    msg = PointStamped()
+    msg.header.frame_id = 'world'
+    msg.point.x, msg.point.y = float(xy[0]), float(xy[1])
+    return msg
+
+
+def stream_ee_and_send_goal(graph: RosGraph, odom_pub: Any, goal_pub: Any,
+                            intents: MessageCollector, ee_xy: Sequence[float],
+                            goal_xy: Sequence[float]) -> None:
+    """Start a planner test: the end effector streamed, and the goal repeated until answered.
+
+    The end effector is streamed at ee_xy as the bridge streams it, and the goal is repeated
+    until a motion intent carries it, since one sent once just after the match can be lost
+    (RosGraph.publish_until).
+    """
+    graph.stream(odom_pub, odom_at(ee_xy))
+    graph.publish_until(goal_pub, goal_at(goal_xy), lambda: any(
+        abs(m.task_target.x - goal_xy[0]) < 1e-9 and abs(m.task_target.y - goal_xy[1]) < 1e-9
+        for m in intents.snapshot()), timeout=20.0, what='a motion intent for the goal')
 
 
 def graph_environment(domain_id: int, log_dir: pathlib.Path) -> dict[str, str]:

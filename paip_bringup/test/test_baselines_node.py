@@ -1,4 +1,5 @@
 """baseline_planner on a real ROS graph: same topics, stats and action as interactive_planner."""
+import itertools
 import pathlib
 
 import numpy as np
@@ -14,7 +15,8 @@ from rosgraph_msgs.msg import Clock
 from ament_index_python.packages import get_package_share_directory
 
 from paip_bringup.ros_messages import occupancy_grid_msg
-from paip_bringup.testing import NODE_START_TIMEOUT_S
+from paip_bringup.testing import (NODE_START_TIMEOUT_S, goal_at, odom_at,
+                                  stream_ee_and_send_goal)
 from paip_planner import grid_geometry as gg
 
 pytestmark = pytest.mark.integration
@@ -50,30 +52,15 @@ def path_xy(msg: Path) -> np.ndarray:
     return np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
 
 
-def point(xy) -> PointStamped:
-    msg = PointStamped()
-    msg.header.frame_id = 'world'
-    msg.point.x, msg.point.y = float(xy[0]), float(xy[1])
-    return msg
-
-
-def odom(xy) -> Odometry:
-    msg = Odometry()
-    msg.pose.pose.position.x, msg.pose.pose.position.y = float(xy[0]), float(xy[1])
-    return msg
-
-
 def sim_clock(graph):
     """Publish /clock at about real time, as the bridge does."""
-    pub = graph.publisher(Clock, '/clock', 10)
-    sim = {'ns': 0}
+    sim_ns = itertools.count(10_000_000, 10_000_000)
 
-    def tick():
-        sim['ns'] += 10_000_000
+    def clock() -> Clock:
         msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = divmod(sim['ns'], 1_000_000_000)
-        pub.publish(msg)
-    graph.node.create_timer(0.01, tick)
+        msg.clock.sec, msg.clock.nanosec = divmod(next(sim_ns), 1_000_000_000)
+        return msg
+    graph.stream(graph.publisher(Clock, '/clock', 10), clock, period_s=0.01)
 
 
 def test_model_baseline_plans_around_objects_and_gives_up_on_an_occupied_goal(ros_graph):
@@ -92,8 +79,7 @@ def test_model_baseline_plans_around_objects_and_gives_up_on_an_occupied_goal(ro
     grid[35:55, 30:60] = 40               # an operable object across the straight line
     goal_xy = np.array([0.70, 0.50])      # off to one side, so the field slides around it
     map_pub.publish(cost_map_msg(grid))
-    odom_pub.publish(odom(START_XY))
-    goal_pub.publish(point(goal_xy))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents, START_XY, goal_xy)
 
     def reaches_goal(msg: Path) -> bool:
         xy = path_xy(msg)
@@ -112,7 +98,7 @@ def test_model_baseline_plans_around_objects_and_gives_up_on_an_occupied_goal(ro
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 10.0, 'the Reach action server')
     inside = ORIGIN + np.array([45.5, 45.5]) * RES
-    request = Reach.Goal(target=point(inside), tolerance_m=0.005)
+    request = Reach.Goal(target=goal_at(inside), tolerance_m=0.005)
     goal_future = client.send_goal_async(request)
     ros_graph.wait_until(goal_future.done, 10.0, 'Reach goal acceptance')
     assert goal_future.result().accepted
@@ -142,15 +128,20 @@ def test_simulation_baseline_rolls_out_candidates_and_avoids_a_fixed_object(ros_
     stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
     objects_pub = ros_graph.publisher(ObjectArray, '/paip/objects', LATCHED)
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
-    goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
     map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
     start_planner(ros_graph, {'method': 'simulation', 'sim.replan_rate_hz': 2.0,
                               'sim.candidate_count': 12, 'seed': 3})
-    for topic in ('/paip/objects', '/paip/ee_odom', '/paip/goal', '/paip/cost_map'):
+    for topic in ('/paip/objects', '/paip/ee_odom', '/paip/cost_map'):
         ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))   # the goal's cell is free
-    odom_pub.publish(odom(START_XY))
-    goal_pub.publish(point(GOAL_XY))
+    ros_graph.stream(odom_pub, odom_at(START_XY))
+    # the goal through Reach, whose acceptance says it arrived: no intent answers it before
+    # the pool does
+    client = ActionClient(ros_graph.node, Reach, '/paip/reach')
+    ros_graph.wait_until(lambda: client.server_is_ready(), 10.0, 'the Reach action server')
+    goal_future = client.send_goal_async(Reach.Goal(target=goal_at(GOAL_XY), tolerance_m=0.005))
+    ros_graph.wait_until(goal_future.done, 10.0, 'Reach goal acceptance')
+    assert goal_future.result().accepted
     # no pool yet: no plan through a scene it has not perceived (4 replan periods at 2 Hz; the
     # straight line through the empty scene would be planned in the first one)
     with pytest.raises(TimeoutError):
@@ -192,11 +183,11 @@ def test_simulation_baseline_judges_an_occupied_goal_on_the_cost_map(ros_graph, 
     pool = ObjectArray()
     pool.objects = [touched]
     objects_pub.publish(pool)
-    odom_pub.publish(odom(START_XY))
+    ros_graph.stream(odom_pub, odom_at(START_XY))
 
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 10.0, 'the Reach action server')
-    goal_future = client.send_goal_async(Reach.Goal(target=point(GOAL_XY), tolerance_m=0.005))
+    goal_future = client.send_goal_async(Reach.Goal(target=goal_at(GOAL_XY), tolerance_m=0.005))
     ros_graph.wait_until(goal_future.done, 10.0, 'Reach goal acceptance')
     if occupancy_from == 'pool':
         stats.wait_for(1, timeout=20.0, predicate=lambda m: m.exact and m.path_length_m > 0.3)
@@ -232,8 +223,7 @@ def test_model_baseline_follows_into_a_local_minimum_then_gives_up(ros_graph):
     grid[30:63, 20:23] = 100
     grid[30:63, 77:80] = 100
     map_pub.publish(cost_map_msg(grid))
-    odom_pub.publish(odom(START_XY))
-    goal_pub.publish(point(GOAL_XY))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents, START_XY, GOAL_XY)
 
     partial = plans.wait_for(1, timeout=10.0, predicate=lambda m: len(m.poses) >= 2)[-1]
     end = to_cells(path_xy(partial)[-1])

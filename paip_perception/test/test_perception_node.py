@@ -94,10 +94,14 @@ def test_node_builds_the_pool_from_pushes_and_survives_bad_input(ros_graph):
     objects.wait_for(1, timeout=20.0)
 
     xs = np.linspace(0.48, 0.52, 12)
-    for k in range(3):
-        prox_pub.publish(proximity(0.01 * (k + 1), xs, 0.30, 0.27))
-    objects.wait_for(1, timeout=10.0, predicate=lambda m: len(m.objects) == 1
-                     and m.objects[0].state == InteractionObject.UNMODELLED)
+    # repeated, with later stamps each time, until seen: a frame sent before the node's reader
+    # has matched is lost (RosGraph.publish_until); stamps stay below the bad ones' below
+    stamps = (0.01 + 0.0005 * k for k in range(60))
+    ros_graph.publish_until(prox_pub, lambda: proximity(next(stamps), xs, 0.30, 0.27),
+                            lambda: any(len(m.objects) == 1 and m.objects[0].state
+                                        == InteractionObject.UNMODELLED
+                                        for m in objects.snapshot()),
+                            timeout=10.0, what='the proximity frames seen as an object')
 
     # bad input: NaN ray, mismatched arrays, an out-of-order stamp
     prox_pub.publish(proximity(0.05, xs, 0.30, 0.27, nan=True))

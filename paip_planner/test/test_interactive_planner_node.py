@@ -1,4 +1,6 @@
 """interactive_planner as an installed executable on a real ROS graph, on sim time."""
+import itertools
+
 import numpy as np
 import pytest
 from geometry_msgs.msg import Point32, PointStamped
@@ -8,7 +10,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from paip_bringup.ros_messages import occupancy_grid_msg, stamp_seconds
-from paip_bringup.testing import NODE_START_TIMEOUT_S
+from paip_bringup.testing import (NODE_START_TIMEOUT_S, odom_at,
+                                  stream_ee_and_send_goal)
 from paip_planner import grid_geometry as gg
 
 pytestmark = pytest.mark.integration
@@ -32,21 +35,6 @@ def cost_map_msg(values: np.ndarray) -> OccupancyGrid:
     return occupancy_grid_msg(np.asarray(values, dtype=np.int8), ORIGIN, RES)
 
 
-def odom_at(xy) -> Odometry:
-    """An end-effector state at world xy."""
-    msg = Odometry()
-    msg.pose.pose.position.x, msg.pose.pose.position.y = float(xy[0]), float(xy[1])
-    return msg
-
-
-def goal_at(xy) -> PointStamped:
-    """A task target at world xy."""
-    msg = PointStamped()
-    msg.header.frame_id = 'world'
-    msg.point.x, msg.point.y = float(xy[0]), float(xy[1])
-    return msg
-
-
 def path_cells(msg: Path) -> np.ndarray:
     xy = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses])
     return (xy - ORIGIN) / RES
@@ -62,15 +50,13 @@ def box_object(oid: int, state: int, centre_xy, half_m: float = 0.01) -> Interac
 
 
 def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
-    clock_pub = ros_graph.publisher(Clock, '/clock', 10)
-    sim = {'ns': 0}
+    sim_ns = itertools.count(5_000_000, 5_000_000)   # 5 ms of sim time per 5 ms wall tick
 
-    def tick():
-        sim['ns'] += 5_000_000   # 5 ms of sim time per 5 ms wall tick: sim at about real time
+    def clock() -> Clock:
         msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = divmod(sim['ns'], 1_000_000_000)
-        clock_pub.publish(msg)
-    ros_graph.node.create_timer(0.005, tick)
+        msg.clock.sec, msg.clock.nanosec = divmod(next(sim_ns), 1_000_000_000)
+        return msg
+    ros_graph.stream(ros_graph.publisher(Clock, '/clock', 10), clock, period_s=0.005)
 
     plans = ros_graph.subscribe(Path, '/paip/plan')
     stats = ros_graph.subscribe(PlannerStats, '/paip/planner/stats')
@@ -86,8 +72,7 @@ def test_node_plans_replans_on_map_change_and_switches_intent(ros_graph):
 
     free = np.zeros((N, N))
     map_pub.publish(cost_map_msg(free))
-    odom_pub.publish(odom_at(START_XY))
-    goal_pub.publish(goal_at(GOAL_XY))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents, START_XY, GOAL_XY)
 
     # a valid path within a second (3 s allowed for this shared, noisy 2-core machine)
     first = plans.wait_for(1, timeout=3.0, predicate=lambda m: len(m.poses) >= 2)[-1]
@@ -152,7 +137,8 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     grid = np.zeros((N, N), dtype=np.int16)
     grid[40:60, 70:90] = 100           # an inoperable object around cell (80, 50)
     map_pub.publish(cost_map_msg(grid))
-    odom_pub.publish(odom_at(START_XY))
+    ee = {'xy': START_XY}                # where the streamed end effector is
+    ros_graph.stream(odom_pub, lambda: odom_at(ee['xy']))
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
 
@@ -202,12 +188,12 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
     plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) >= 2 and np.allclose(
         path_cells(m)[-1], [60.5, 20.5], atol=1e-6))[-1]
     assert gg.path_is_clear(grid / 100.0, path_cells(plan))
-    odom_pub.publish(odom_at(target))
+    ee['xy'] = target
     ros_graph.wait_until(result.done, 10.0, 'the reachable goal to end')
     assert result.result().result.success and result.result().result.reason == 'reached'
 
     # a map of the wrong size is refused: the node keeps planning on the last good map
-    odom_pub.publish(odom_at(START_XY))
+    ee['xy'] = START_XY
     bad = cost_map_msg(np.zeros((N, N)))
     bad.info.width = bad.info.height = 50
     bad.data = [0] * 2500
@@ -222,6 +208,7 @@ def test_reach_action_succeeds_aborts_unreachable_and_refuses_bad_maps(ros_graph
 
 def test_end_effector_outside_the_map_is_brought_in(ros_graph):
     plans = ros_graph.subscribe(Path, '/paip/plan')
+    intents = ros_graph.subscribe(MotionIntent, '/paip/motion_intent')
     map_pub = ros_graph.publisher(OccupancyGrid, '/paip/cost_map', LATCHED)
     odom_pub = ros_graph.publisher(Odometry, '/paip/ee_odom')
     goal_pub = ros_graph.publisher(PointStamped, '/paip/goal')
@@ -231,8 +218,7 @@ def test_end_effector_outside_the_map_is_brought_in(ros_graph):
         ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     outside = ORIGIN + np.array([50.5, -20.0]) * RES      # in front of the cabinet
-    odom_pub.publish(odom_at(outside))
-    goal_pub.publish(goal_at(GOAL_XY))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents, outside, GOAL_XY)
     plan = plans.wait_for(1, timeout=5.0, predicate=lambda m: len(m.poses) >= 3)[-1]
     cells = path_cells(plan)
     assert np.allclose(cells[0], [50.5, -20.0], atol=1e-6)
@@ -260,7 +246,7 @@ def test_the_arm_reach_layer_keeps_plans_where_the_arm_fits(ros_graph):
         ros_graph.wait_for_subscribers(topic, timeout=NODE_START_TIMEOUT_S)
     map_pub.publish(cost_map_msg(np.zeros((N, N))))
     start = np.array([0.575, 0.08])    # the end effector at home
-    odom_pub.publish(odom_at(start))
+    ros_graph.stream(odom_pub, odom_at(start))
     client = ActionClient(ros_graph.node, Reach, '/paip/reach')
     ros_graph.wait_until(lambda: client.server_is_ready(), 20.0, 'the /paip/reach server')
     goal = Reach.Goal()
@@ -330,8 +316,7 @@ def test_a_host_found_inoperable_under_the_push_is_pushed_another_way(ros_graph,
     pool.objects.append(host)
     pool_pub.publish(pool)
     ee = centre - np.array([0.045, 0.0])                    # the wrist on its left face
-    odom_pub.publish(odom_at(ee))
-    goal_pub.publish(goal_at(centre))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents, ee, centre)
     if recovers:
         got = intents.wait_for(1, timeout=20.0,
                                predicate=lambda m: m.reason.startswith('going round object 3'))
@@ -358,8 +343,8 @@ def host_by_the_wall(ros_graph, params: dict, bottom_row: int, ee_before_m: floa
     pool.header.frame_id = 'world'
     pool.objects.append(box_object(3, 0, centre, half_m=0.03))
     pool_pub.publish(pool)
-    odom_pub.publish(odom_at(centre - np.array([0.0, ee_before_m])))
-    goal_pub.publish(goal_at(centre))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents,
+                            centre - np.array([0.0, ee_before_m]), centre)
     return intents, centre
 
 
@@ -419,8 +404,7 @@ def test_held_beside_the_task_target_the_arm_steps_aside_and_comes_again(ros_gra
     pool.objects.append(box_object(3, 2, centre, half_m=0.03))
     pool_pub.publish(pool)
     ee = centre - np.array([0.045, 0.0])                    # held on its left face
-    odom_pub.publish(odom_at(ee))
-    goal_pub.publish(goal_at(centre))
+    stream_ee_and_send_goal(ros_graph, odom_pub, goal_pub, intents, ee, centre)
 
     def stepping(m: MotionIntent) -> bool:
         return m.reason.startswith('held beside the task target: stepping aside')
