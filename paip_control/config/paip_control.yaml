@@ -56,8 +56,9 @@
     cabinet_height_m: 0.75
     body_guard_distance_m: 0.02   # m (the planners' arm_clearance_m); 0: off
     body_guard_stiffness_n_m: 1000.0
-    body_guard_damping_ns_m: 100.0
-    body_guard_max_force_n: 15.0
+    body_guard_damping_ns_m: 400.0
+    body_guard_max_force_n: 30.0
+    body_guard_damping_rate_limit_1_s: 72.0   # damper <= this x the point's effective mass
     # From this clearance in, before the spring, the damper alone brakes the body's approach:
     # a held arm's self-motion snapped the elbow from over 2 cm to the wall in 0.1 s (E3 9 s5)
     body_guard_braking_distance_m: 0.05   # m; 0: the damper acts with the spring only

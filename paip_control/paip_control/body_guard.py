@@ -24,6 +24,20 @@ from beyond the spring's 2 cm to the wall in 0.1 s (E3 9 s5, replayed in-process
 spring stops 6 to 25 kg at 0.3 m/s within 1 cm. One-sided (it never pulls the body back) and
 zero at rest, so the rest postures the reach layer allows and slow presses by a wall keep
 what they had.
+
+The damper is 400 N s/m and the clamp 30 N (since 2026-12-25; 100 and 15 before): a bag of E3
+14 s31 recorded that day ended with the elbow on the left wall at 208.7 N, after joint 1 swung
+0.2 rad with the end effector nearly still, the elbow from 5.6 cm to the wall in 2 s and its
+last 2.9 cm in 0.25 s, the guard at its 15 N clamp. Replayed in-process six times (plans shifted
+0 to 34 ms) the old guard came within 1.2 to 7.8 mm; 400 N s/m clamped at 30 N kept 11.3 to
+11.8 mm and never made the task yield, while 400 at 15 N, or 30 N with 100 N s/m, did not (a
+catastrophe, 3.0 mm). A damper brakes and never holds, so the larger clamp does not fight a
+push at rest; what it stops is the snap (test_body_guard's shoves of 20 N for 0.5 s and 30 N
+for 0.3 s, each of which put the elbow on the wall at 232 and 352 N before, now stop 16 and 17
+mm short). Its rate is capped by the point's effective mass along the normal,
+``damping_rate_limit_1_s`` times m_eff: the flange near the back panel moves like 1.1 kg, where
+400 N s/m explicit damping, a step late, would ring (dt c / m 1.5); at the elbow (6 to 8 kg) the
+cap is above 400.
 """
 from __future__ import annotations
 
@@ -41,9 +55,10 @@ class BodyGuardConfig:
 
     activation_distance_m: float = 0.02
     stiffness_n_m: float = 1000.0
-    damping_ns_m: float = 100.0
-    max_force_n: float = 15.0
+    damping_ns_m: float = 400.0
+    max_force_n: float = 30.0
     braking_distance_m: float = 0.05  # the damper alone acts from here in (<= activation: off)
+    damping_rate_limit_1_s: float = 72.0  # damper at most this x the point's effective mass
 
 
 @dataclass(frozen=True)
@@ -67,8 +82,12 @@ class BodyGuard:
         """The arm model the clearance is measured with."""
         return self.clearance.model
 
-    def repulsion(self, q: np.ndarray, qd: np.ndarray) -> BodyRepulsion:
-        """The torque at (q, qd); the model must have been set to q (``model.state`` does)."""
+    def repulsion(self, q: np.ndarray, qd: np.ndarray,
+                  mass: np.ndarray | None = None) -> BodyRepulsion:
+        """The torque at (q, qd); the model must have been set to q (``model.state`` does).
+
+        ``mass``: M(q) where the caller has it (the controller's ArmState), else computed.
+        """
         cfg = self.config
         zero = np.zeros(self.model.dof)
         if cfg.activation_distance_m <= 0.0:
@@ -80,8 +99,25 @@ class BodyGuard:
         jac = self.model.point_jacobian(q, nearest.link, nearest.point)
         closing_m_s = -float(nearest.normal @ (jac @ np.asarray(qd, dtype=float)))
         spring = cfg.stiffness_n_m * max(0.0, cfg.activation_distance_m - nearest.distance_m)
-        magnitude = float(np.clip(spring + cfg.damping_ns_m * closing_m_s, 0.0,
-                                  cfg.max_force_n))
+        damping = self._damping(q, jac, nearest.normal, mass)
+        magnitude = float(np.clip(spring + damping * closing_m_s, 0.0, cfg.max_force_n))
         if magnitude <= 0.0:
             return BodyRepulsion(zero, 0.0, nearest)
         return BodyRepulsion(jac.T @ (magnitude * nearest.normal), magnitude, nearest)
+
+    def _damping(self, q: np.ndarray, jac: np.ndarray, normal: np.ndarray,
+                 mass: np.ndarray | None) -> float:
+        """damping_ns_m, capped at damping_rate_limit_1_s times the effective mass along normal.
+
+        m_eff = 1 / (n^T J M^-1 J^T n) is what the point weighs when pushed along n; an explicit
+        damper applied a step late rings once dt c / m_eff nears 1 (module docstring).
+        """
+        cfg = self.config
+        if cfg.damping_rate_limit_1_s <= 0.0:
+            return cfg.damping_ns_m
+        m = self.model.mass_matrix(q) if mass is None else mass
+        direction = jac.T @ normal
+        mobility = float(direction @ np.linalg.solve(m, direction))
+        if mobility <= 0.0:
+            return cfg.damping_ns_m
+        return min(cfg.damping_ns_m, cfg.damping_rate_limit_1_s / mobility)

@@ -389,7 +389,7 @@ class ImpedanceController:
                 and now_s - self._contact_time_s > self.config.tactile_timeout_s):
             contact = NO_CONTACT
         action = self.supervisor.step(contact, dt)
-        repulsion = self.guard.repulsion(q, qd) if self.guard is not None else None
+        repulsion = self.guard.repulsion(q, qd, arm.mass) if self.guard is not None else None
         yield_clearance_m = self._body_yields(repulsion)
         reason = self._hold_reason(now_s, at_end=False)
         lead_m = float(np.linalg.norm(self.follower.position - arm.x[:2]))

@@ -47,7 +47,8 @@ def body_guard_from_params(p, model: ArmModel, q_home: np.ndarray) -> BodyGuard 
         activation_distance_m=p.body_guard_distance_m,
         stiffness_n_m=p.body_guard_stiffness_n_m, damping_ns_m=p.body_guard_damping_ns_m,
         max_force_n=p.body_guard_max_force_n,
-        braking_distance_m=p.body_guard_braking_distance_m))
+        braking_distance_m=p.body_guard_braking_distance_m,
+        damping_rate_limit_1_s=p.body_guard_damping_rate_limit_1_s))
 
 
 def controller_from_params(p) -> ImpedanceController:

@@ -115,10 +115,14 @@ PARAMS = [
               0.0, 0.2),
     ParamSpec('body_guard_stiffness_n_m', 1000.0,
               'Repulsion per metre inside body_guard_distance_m, N/m.', 0.0, 1e5),
-    ParamSpec('body_guard_damping_ns_m', 100.0,
+    ParamSpec('body_guard_damping_ns_m', 400.0,
               'Repulsion per m/s of the point closing on the cabinet, N s/m.', 0.0, 1e4),
-    ParamSpec('body_guard_max_force_n', 15.0, 'Clamp of the body guard\'s repulsion, N.',
+    ParamSpec('body_guard_max_force_n', 30.0, 'Clamp of the body guard\'s repulsion, N.',
               0.0, 200.0),
+    ParamSpec('body_guard_damping_rate_limit_1_s', 72.0,
+              'The guard\'s damper is at most this times the effective mass of the arm\'s '
+              'point along the wall\'s normal, so that, applied a control step late, it does '
+              'not ring (0: no cap), 1/s.', 0.0, 1000.0),
     ParamSpec('body_guard_braking_distance_m', 0.05,
               'From this clearance in (when larger than body_guard_distance_m) the guard\'s '
               'damper alone brakes the body\'s approach to the cabinet, before its spring '

@@ -129,8 +129,8 @@ def test_the_push_fades_with_the_clearance_so_the_body_stays_out_of_the_yield():
     assert faded['wall_force'] == {}
     assert faded['yield_cycles'] == 0 < relay['yield_cycles']
     assert min(faded['clearance']) > ControllerConfig.body_yield_distance_m
-    assert min(faded['clearance']) > min(relay['clearance']) + 0.001   # 11.7 against 9.8 mm
-    assert max(faded['guard_force']) < max(relay['guard_force'])
+    assert min(faded['clearance']) > min(relay['clearance']) + 0.001   # 12.4 against 9.8 mm
+    # (the guard's largest force is the same in both: its damper braking the arrival, 29.5 N)
 
 
 def test_the_guard_is_silent_in_the_middle_of_the_cabinet():
@@ -194,6 +194,51 @@ def test_the_guard_brakes_a_fast_approach_before_its_spring_acts():
     assert braked['rest_m'] > 0.03
     assert braked['wall_force'] == 0.0               # the damper from 5 cm in stops it
     assert min(braked['clearance']) > 0.0
+
+
+def test_the_guard_stops_a_held_arms_snap():
+    """A shove the old guard (100 N s/m, 15 N) let through, the one E3 14 s31's elbow met."""
+    old = BodyGuardConfig(damping_ns_m=100.0, max_force_n=15.0, damping_rate_limit_1_s=0.0)
+    for force_n, shove_s in ((20.0, 0.5), (30.0, 0.3)):
+        before = shove_the_elbow(old, force_n=force_n, shove_s=shove_s)
+        assert before['wall_force'] > 80.0           # the damage limit (232 and 352 N)
+        now = shove_the_elbow(BodyGuardConfig(), force_n=force_n, shove_s=shove_s)
+        assert now['wall_force'] == 0.0              # 16 and 17 mm short of the wall
+        assert min(now['clearance']) > 0.005
+
+
+def test_the_damper_is_capped_by_the_effective_mass_of_the_point(model):
+    """By the back panel the wrist (lbr_iiwa_link_6) is nearest and moves like 2.9 kg along
+    the normal: its damper is capped at 72 1/s x that, about 210 N s/m; at the elbow (6.4 kg)
+    the cap lies above damping_ns_m."""
+    yaw = yaw_of_down_rotation(model.pose(HOME)[1])
+    clearance = ArmClearance(model, HOME, yaw, CABINET)
+    config = BodyGuardConfig()
+    guard = BodyGuard(clearance, config)
+    for goal, capped in (((0.575, 0.50, 0.10), True), ((0.45, 0.33, 0.10), False)):
+        q = clearance.posture(goal).q
+        model.pose(q)
+        nearest = clearance.closest_point(0.05)
+        assert 0.02 < nearest.distance_m < 0.05           # the damper's band, not the spring's
+        jac = model.point_jacobian(q, nearest.link, nearest.point)
+        qd = np.linalg.pinv(jac) @ (-0.02 * nearest.normal)   # towards the wall at 2 cm/s
+        push = jac.T @ nearest.normal
+        m_eff = 1.0 / float(push @ np.linalg.solve(model.mass_matrix(q), push))
+        damper_ns_m = guard.repulsion(q, qd).force_n / 0.02
+        if capped:
+            assert damper_ns_m == pytest.approx(config.damping_rate_limit_1_s * m_eff, rel=0.01)
+            assert damper_ns_m < 0.6 * config.damping_ns_m
+        else:
+            assert damper_ns_m == pytest.approx(config.damping_ns_m, rel=0.01)
+
+
+def test_the_arm_settles_by_the_back_panel_with_the_capped_damper():
+    """The end effector brought near the back panel, the wrist within the damper's 5 cm: the
+    arm still settles on the goal (no ringing from the damper)."""
+    log = follow(np.array([[0.575, 0.08], [0.575, 0.50]]), guarded=True, seconds=14.0)
+    assert log['wall_force'] == {}
+    assert np.linalg.norm(log['final'][:2] - [0.575, 0.50]) < 0.002
+    assert max(log['guard_force'][-240:]) < 0.5           # quiet once settled
 
 
 def test_a_guard_on_another_model_is_refused(model):
