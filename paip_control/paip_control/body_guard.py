@@ -25,19 +25,18 @@ spring stops 6 to 25 kg at 0.3 m/s within 1 cm. One-sided (it never pulls the bo
 zero at rest, so the rest postures the reach layer allows and slow presses by a wall keep
 what they had.
 
-The damper is 400 N s/m and the clamp 30 N (since 2026-12-25; 100 and 15 before): a bag of E3
-14 s31 recorded that day ended with the elbow on the left wall at 208.7 N, after joint 1 swung
-0.2 rad with the end effector nearly still, the elbow from 5.6 cm to the wall in 2 s and its
-last 2.9 cm in 0.25 s, the guard at its 15 N clamp. Replayed in-process six times (plans shifted
-0 to 34 ms) the old guard came within 1.2 to 7.8 mm; 400 N s/m clamped at 30 N kept 11.3 to
-11.8 mm and never made the task yield, while 400 at 15 N, or 30 N with 100 N s/m, did not (a
-catastrophe, 3.0 mm). A damper brakes and never holds, so the larger clamp does not fight a
-push at rest; what it stops is the snap (test_body_guard's shoves of 20 N for 0.5 s and 30 N
-for 0.3 s, each of which put the elbow on the wall at 232 and 352 N before, now stop 16 and 17
-mm short). Its rate is capped by the point's effective mass along the normal,
-``damping_rate_limit_1_s`` times m_eff: the flange near the back panel moves like 1.1 kg, where
-400 N s/m explicit damping, a step late, would ring (dt c / m 1.5); at the elbow (6 to 8 kg) the
-cap is above 400.
+The damper is 400 N s/m and the clamp 30 N (since 2026-12-25; 100 and 15 before): a bag of E3 14
+s31 recorded that day ended with the elbow on the left wall at 208.7 N, after joint 1 swung 0.2 rad
+with the end effector nearly still, the elbow from 5.6 cm to the wall in 2 s and its last 2.9 cm in
+0.25 s, the guard at its 15 N clamp. Replayed in-process six times (plans shifted 0 to 34 ms) the
+old guard came within 1.2 to 7.8 mm; 400 N s/m clamped at 30 N kept 11.3 to 11.8 mm and never made
+the task yield, while 250 N s/m at 15 N (a catastrophe in 6) or 100 N s/m at 30 N (down to 3.0 mm)
+did not. A damper brakes and never holds, so the larger clamp does not fight a push at rest; what
+it stops is the snap (test_body_guard's shoves of 20 N for 0.5 s and 30 N for 0.3 s, each of which
+put the elbow on the wall at 232 and 352 N before, now stop 16 and 17 mm short). Its rate is capped
+by the point's effective mass along the normal, ``damping_rate_limit_1_s`` times m_eff: the flange
+near the back panel moves like 1.1 kg, where 400 N s/m explicit damping, a step late, would ring
+(dt c / m 1.5); at the elbow (6 to 8 kg) the cap is above 400.
 """
 from __future__ import annotations
 
